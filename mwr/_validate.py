@@ -1,0 +1,61 @@
+"""Argument checks shared by the public functions; each failure names the argument."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InvalidConfigurationError, InvalidParameterError
+
+
+def configurations(value, name: str) -> np.ndarray:
+    """Return ``value`` as a float array of shape (3,) or (N, 3) after checking it.
+
+    Raises InvalidConfigurationError naming ``name`` for a wrong shape, a non-numeric
+    entry, or a NaN/inf coordinate.
+    """
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidConfigurationError(name, f"must be numeric (x, y, theta) data, got {value!r}") from exc
+    if arr.ndim not in (1, 2) or arr.shape[-1] != 3:
+        raise InvalidConfigurationError(
+            name, f"must have shape (3,) or (N, 3) for (x, y, theta), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(np.atleast_2d(arr)))[0]
+        where = f"entry {tuple(int(i) for i in bad)}" if arr.ndim == 2 else f"entry {int(bad[1])}"
+        raise InvalidConfigurationError(name, f"must be finite, {where} is {np.atleast_2d(arr)[tuple(bad)]}")
+    return arr
+
+
+def configuration(value, name: str) -> tuple[float, float, float]:
+    """One configuration as a tuple of three finite floats."""
+    arr = configurations(value, name)
+    if arr.ndim != 1:
+        raise InvalidConfigurationError(name, f"must be one configuration of shape (3,), got shape {arr.shape}")
+    return float(arr[0]), float(arr[1]), float(arr[2])
+
+
+def positive(value, name: str, *, allow_array: bool = False):
+    """A finite, strictly positive float (or array of them when ``allow_array``)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidParameterError(name, f"must be a positive number, got {value!r}") from exc
+    if arr.ndim > (1 if allow_array else 0):
+        raise InvalidParameterError(name, f"must be a scalar{' or 1-d array' if allow_array else ''}, "
+                                          f"got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)) or not np.all(arr > 0):
+        shown = value if arr.ndim == 0 else arr[~(np.isfinite(arr) & (arr > 0))][0]
+        raise InvalidParameterError(name, f"must be finite and > 0, got {shown}")
+    return float(arr) if arr.ndim == 0 else arr
+
+
+def finite(value, name: str) -> float:
+    """A finite float."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidParameterError(name, f"must be a finite number, got {value!r}") from exc
+    if not np.isfinite(v):
+        raise InvalidParameterError(name, f"must be finite, got {v}")
+    return v
