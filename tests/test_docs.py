@@ -1,0 +1,26 @@
+"""The README's API tour and the docstring examples run as written."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import pathlib
+import re
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def test_readme_python_blocks_run():
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert blocks, "README has no python example"
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
+
+
+@pytest.mark.parametrize("name", ["reeds_shepp", "path", "robot", "extremal", "loose"])
+def test_docstring_examples(name):
+    result = doctest.testmod(importlib.import_module(f"mwr.{name}"), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0

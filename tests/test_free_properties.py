@@ -1,0 +1,87 @@
+"""Metric properties of the free-space optimum, by hypothesis (issue acceptance 2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import mwr
+
+coord = st.floats(-8.0, 8.0, allow_nan=False)
+heading = st.floats(-math.pi, math.pi, allow_nan=False)
+config = st.tuples(coord, coord, heading)
+half_axle = st.floats(0.1, 2.0)
+TOL = 1e-9
+
+
+def close(a, b):
+    return abs(a - b) <= TOL * (1.0 + abs(a))
+
+
+def moved(q, angle, tx, ty):
+    c, s = math.cos(angle), math.sin(angle)
+    return (c * q[0] - s * q[1] + tx, s * q[0] + c * q[1] + ty, q[2] + angle)
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, half_axle)
+def test_symmetric(q0, q1, b):
+    assert close(mwr.free_distance(q0, q1, b), mwr.free_distance(q1, q0, b))
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, half_axle, heading, coord, coord)
+def test_invariant_under_rigid_motions(q0, q1, b, angle, tx, ty):
+    d = mwr.free_distance(q0, q1, b)
+    assert close(d, mwr.free_distance(moved(q0, angle, tx, ty), moved(q1, angle, tx, ty), b))
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, half_axle)
+def test_invariant_under_reflection(q0, q1, b):
+    mirror = lambda q: (q[0], -q[1], -q[2])          # noqa: E731
+    assert close(mwr.free_distance(q0, q1, b), mwr.free_distance(mirror(q0), mirror(q1), b))
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, half_axle, st.floats(0.05, 20.0))
+def test_scales_with_positions_and_b(q0, q1, b, s):
+    scale = lambda q: (s * q[0], s * q[1], q[2])     # noqa: E731
+    assert close(s * mwr.free_distance(q0, q1, b), mwr.free_distance(scale(q0), scale(q1), s * b))
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, config, half_axle)
+def test_triangle_inequality(q0, q1, q2, b):
+    d = mwr.free_distance
+    assert d(q0, q2, b) <= d(q0, q1, b) + d(q1, q2, b) + TOL * (1 + d(q0, q2, b))
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, half_axle)
+def test_lower_bounds(q0, q1, b):
+    d = mwr.free_distance(q0, q1, b)
+    dth = abs(mwr.wrap_angle(q1[2] - q0[2]))
+    assert d >= math.hypot(q1[0] - q0[0], q1[1] - q0[1]) - TOL
+    assert d >= b * dth - TOL
+
+
+@settings(max_examples=300, deadline=None)
+@given(config, config, half_axle)
+def test_shortest_path_cost_is_the_distance(q0, q1, b):
+    p = mwr.shortest_free_path(q0, q1, b)
+    assert math.isclose(p.cost, mwr.free_distance(q0, q1, b), rel_tol=1e-12, abs_tol=1e-15)
+    e = np.array(p.end)
+    assert np.abs(e[:2] - np.array(q1[:2])).max() <= TOL
+    assert abs(mwr.wrap_angle(e[2] - q1[2])) <= TOL
+
+
+@settings(max_examples=200, deadline=None)
+@given(config, config, half_axle)
+def test_time_reversed_path_is_optimal_back(q0, q1, b):
+    p = mwr.shortest_free_path(q0, q1, b).reversed()
+    assert close(p.cost, mwr.free_distance(q1, q0, b))
+    assert np.abs(np.array(p.end[:2]) - np.array(q0[:2])).max() <= TOL
