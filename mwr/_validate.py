@@ -59,3 +59,16 @@ def finite(value, name: str) -> float:
     if not np.isfinite(v):
         raise InvalidParameterError(name, f"must be finite, got {v}")
     return v
+
+
+def point(value, name: str) -> tuple[float, float]:
+    """A finite 2-d point as a tuple."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidParameterError(name, f"must be a point (x, y), got {value!r}") from exc
+    if arr.shape != (2,):
+        raise InvalidParameterError(name, f"must be a point (x, y) of shape (2,), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidParameterError(name, f"must be finite, got {tuple(arr)}")
+    return float(arr[0]), float(arr[1])

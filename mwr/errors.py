@@ -7,7 +7,7 @@ from :class:`ValueError` so that generic callers can catch them as such.
 from __future__ import annotations
 
 __all__ = ["MwrError", "InvalidInputError", "InvalidConfigurationError", "InvalidParameterError",
-           "IncompatiblePathsError"]
+           "InvalidShapeError", "InvalidSceneError", "IncompatiblePathsError"]
 
 
 class MwrError(Exception):
@@ -29,6 +29,14 @@ class InvalidConfigurationError(InvalidInputError):
 
 class InvalidParameterError(InvalidInputError):
     """A scalar parameter (half axle b, radius r, a segment amount, ...) is out of range."""
+
+
+class InvalidShapeError(InvalidInputError):
+    """An obstacle shape is malformed: not convex, degenerate, self-intersecting, non-finite."""
+
+
+class InvalidSceneError(MwrError, ValueError):
+    """A scene breaks a rule of the method (r ≤ b, overlapping grown obstacles, start or goal in collision)."""
 
 
 class IncompatiblePathsError(MwrError, ValueError):

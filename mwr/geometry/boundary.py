@@ -1,0 +1,284 @@
+"""The grown obstacle P = O ⊕ disc(r) (seed eq. 5) and its boundary ∂P by arc length.
+
+∂P is a closed C¹ convex curve; with the outward normal angle θ as parameter its point
+is q(θ) = p_O(θ) + r u(θ), its CCW tangent heading θ + π/2, its radius of curvature
+R_O(θ) + r ≥ r (so curvature ≤ 1/r: Proposition 1). Arc length grows by
+ds = (h + h'' + r) dθ, so over a smooth piece
+
+    s(θ) − s(θ0) = h'(θ) − h'(θ0) + ∫_{θ0}^{θ} h dθ' + r (θ − θ0),
+
+which needs only h and h' (Gauss–Legendre, 20 nodes on panels of at most π/16 split at
+the shape's breakpoints: about 1e-15 relative for analytic h). Arcs (discs, polygon
+corners) and flats (polygon edges) are exact. The inverse θ(s) on a smooth piece is a
+bracketed Newton iteration to 1e-13 in s.
+
+Positions along ∂P are arc lengths s ∈ [0, length), measured CCW from the start of
+the first piece; every function takes s modulo the length.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _validate
+from .base import ConvexShape, unit, unit_perp
+from .pieces import Arc, Curve, Flat
+
+__all__ = ["GrownBoundary", "grow"]
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
+_PANEL = math.pi / 16
+
+
+def _gl_integral(f, a, b):
+    """∫_a^b f for arrays a, b (same shape), 20-point Gauss–Legendre."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    mid, half = 0.5 * (a + b), 0.5 * (b - a)
+    nodes = mid[..., None] + half[..., None] * _GL_X
+    return half * np.sum(f(nodes) * _GL_W, axis=-1)
+
+
+@dataclass(frozen=True)
+class _Piece:
+    kind: str            # "arc", "flat", "curve"
+    s0: float
+    length: float
+    n0: float            # normal angle at the start (flat: its normal)
+    n1: float
+    center: tuple = ()   # arc: centre; flat: start point on ∂P
+    radius: float = 0.0  # arc: radius on ∂P (= radius of O's arc + r)
+    direction: tuple = ()  # flat: unit tangent
+    panels: np.ndarray | None = None   # curve: panel edges in θ
+    cum_h: np.ndarray | None = None    # curve: ∫ h from n0 to each panel edge
+
+
+@dataclass(frozen=True)
+class GrownBoundary:
+    """∂P for P = shape ⊕ disc(r), parametrised by arc length."""
+
+    shape: ConvexShape
+    r: float
+    _pieces: tuple = field(init=False, repr=False, compare=False)
+    _starts: np.ndarray = field(init=False, repr=False, compare=False)
+    length: float = field(init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "r", _validate.positive(self.r, "r (robot radius)"))
+        pieces, s = [], 0.0
+        for piece in self.shape.pieces():
+            gp = self._grow(piece, s)
+            pieces.append(gp)
+            s += gp.length
+        object.__setattr__(self, "_pieces", tuple(pieces))
+        object.__setattr__(self, "_starts", np.array([p.s0 for p in pieces]))
+        object.__setattr__(self, "length", float(s))
+
+    def _grow(self, piece, s0: float) -> _Piece:
+        r = self.r
+        if isinstance(piece, Arc):
+            rad = piece.radius + r
+            return _Piece("arc", s0, rad * (piece.n1 - piece.n0), piece.n0, piece.n1, piece.center, rad)
+        if isinstance(piece, Flat):
+            p0 = np.asarray(piece.p0) + r * unit(piece.normal)
+            d = np.asarray(piece.p1) - np.asarray(piece.p0)
+            length = float(np.hypot(*d))
+            return _Piece("flat", s0, length, piece.normal, piece.normal, tuple(p0), 0.0, tuple(d / length))
+        assert isinstance(piece, Curve)
+        cuts = [piece.n0, piece.n1]
+        for t in self.shape.breakpoints():
+            k = math.ceil((piece.n0 - t) / (2 * math.pi))
+            t = t + 2 * math.pi * k
+            while t < piece.n1:
+                if t > piece.n0:
+                    cuts.append(t)
+                t += 2 * math.pi
+        cuts = sorted(set(cuts))
+        edges = [cuts[0]]
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            m = max(1, math.ceil((b - a) / _PANEL))
+            edges.extend(np.linspace(a, b, m + 1)[1:])
+        edges = np.array(edges)
+        h = piece.shape.support
+        cum = np.r_[0.0, np.cumsum(_gl_integral(h, edges[:-1], edges[1:]))]
+        hd = piece.shape.support_d
+        length = float(hd(piece.n1) - hd(piece.n0) + cum[-1] + r * (piece.n1 - piece.n0))
+        return _Piece("curve", s0, length, piece.n0, piece.n1, panels=edges, cum_h=cum)
+
+    # --- smooth pieces: s(θ) and θ(s) -----------------------------------------------------
+    def _curve_s(self, p: _Piece, theta: np.ndarray) -> np.ndarray:
+        j = np.clip(np.searchsorted(p.panels, theta, side="right") - 1, 0, len(p.panels) - 2)
+        h = self.shape.support
+        part = _gl_integral(h, p.panels[j], theta)
+        hd = self.shape.support_d
+        return p.s0 + hd(theta) - hd(p.n0) + p.cum_h[j] + part + self.r * (theta - p.n0)
+
+    def _curve_theta(self, p: _Piece, s: np.ndarray) -> np.ndarray:
+        edge_s = self._curve_s(p, p.panels)
+        j = np.clip(np.searchsorted(edge_s, s, side="right") - 1, 0, len(p.panels) - 2)
+        lo, hi = p.panels[j].copy(), p.panels[j + 1].copy()
+        s_lo, s_hi = edge_s[j], edge_s[j + 1]
+        t = lo + (hi - lo) * np.clip((s - s_lo) / np.where(s_hi > s_lo, s_hi - s_lo, 1.0), 0, 1)
+        for _ in range(60):
+            f = self._curve_s(p, t) - s
+            lo = np.where(f < 0, t, lo)
+            hi = np.where(f < 0, hi, t)
+            rate = self.shape.support(t) + self.shape.support_dd(t) + self.r
+            step = t - f / rate
+            t_new = np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi))
+            done = np.all(np.abs(f) <= 1e-13 * (1 + self.length))
+            t = t_new
+            if done:
+                break
+        return t
+
+    # --- evaluation by arc length ---------------------------------------------------------
+    def _locate(self, s):
+        s = np.mod(np.asarray(s, dtype=float), self.length)
+        idx = np.clip(np.searchsorted(self._starts, s, side="right") - 1, 0, len(self._pieces) - 1)
+        return s, idx
+
+    def normal_at(self, s) -> np.ndarray:
+        """Outward normal angle θ(s) (continuous within a lap, in [n_start, n_start + 2π))."""
+        s, idx = self._locate(s)
+        out = np.empty(s.shape)
+        for k, p in enumerate(self._pieces):
+            m = idx == k
+            if not np.any(m):
+                continue
+            ds = s[m] - p.s0
+            if p.kind == "arc":
+                out[m] = p.n0 + ds / p.radius
+            elif p.kind == "flat":
+                out[m] = p.n0
+            else:
+                out[m] = self._curve_theta(p, s[m])
+        return out
+
+    def point(self, s) -> np.ndarray:
+        """Point of ∂P at arc length s, shape (..., 2)."""
+        s, idx = self._locate(s)
+        out = np.empty(s.shape + (2,))
+        for k, p in enumerate(self._pieces):
+            m = idx == k
+            if not np.any(m):
+                continue
+            ds = s[m] - p.s0
+            if p.kind == "arc":
+                out[m] = np.asarray(p.center) + p.radius * unit(p.n0 + ds / p.radius)
+            elif p.kind == "flat":
+                out[m] = np.asarray(p.center) + ds[:, None] * np.asarray(p.direction)
+            else:
+                th = self._curve_theta(p, s[m])
+                out[m] = self.shape.support_point(th) + self.r * unit(th)
+        return out
+
+    def heading(self, s) -> np.ndarray:
+        """CCW tangent heading θ(s) + π/2 at arc length s."""
+        return self.normal_at(s) + 0.5 * math.pi
+
+    def curvature(self, s) -> np.ndarray:
+        """Curvature of ∂P at s: 1/(R_O + r) ≤ 1/r; 0 on flats."""
+        s, idx = self._locate(s)
+        out = np.empty(s.shape)
+        for k, p in enumerate(self._pieces):
+            m = idx == k
+            if not np.any(m):
+                continue
+            if p.kind == "arc":
+                out[m] = 1.0 / p.radius
+            elif p.kind == "flat":
+                out[m] = 0.0
+            else:
+                th = self._curve_theta(p, s[m])
+                out[m] = 1.0 / (self.shape.support(th) + self.shape.support_dd(th) + self.r)
+        return out
+
+    # --- inverse maps -------------------------------------------------------------------
+    def s_at_normal(self, theta) -> np.ndarray:
+        """Arc length of the point of ∂P with outward normal θ (on a flat: its start)."""
+        theta = np.asarray(theta, dtype=float)
+        first = self._pieces[0].n0
+        t = first + np.mod(theta - first, 2 * math.pi)
+        out = np.full(t.shape, np.nan)
+        for p in self._pieces:
+            if p.kind == "flat":
+                continue
+            m = (t >= p.n0) & (t <= p.n1) & np.isnan(out)
+            if not np.any(m):
+                continue
+            if p.kind == "arc":
+                out[m] = p.s0 + p.radius * (t[m] - p.n0)
+            else:
+                out[m] = self._curve_s(p, t[m])
+        flats = [p for p in self._pieces if p.kind == "flat"]
+        for p in flats:                                   # exact normal of an edge: its start
+            m = np.abs(np.mod(t - p.n0 + math.pi, 2 * math.pi) - math.pi) <= 1e-15
+            out[m] = p.s0
+        return np.mod(out, self.length)
+
+    def s_at_heading(self, heading) -> np.ndarray:
+        """Arc length where the CCW tangent heading is ``heading`` (modulo 2π)."""
+        return self.s_at_normal(np.asarray(heading, dtype=float) - 0.5 * math.pi)
+
+    def signed_distance(self, points) -> np.ndarray:
+        """m(p) = sd(p, O) − r: the clearance of the robot centred at p (negative in collision)."""
+        return self.shape.signed_distance(points) - self.r
+
+    def nearest(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(s, m): arc length of the nearest point of ∂P to each point and the signed distance m(p).
+
+        Exact for points outside O (for points inside O the nearest ∂P point is along the
+        normal of the nearest point of ∂O, the one used here).
+        """
+        p = np.asarray(points, dtype=float)
+        flat = p.reshape(-1, 2)
+        theta = self.shape.nearest_normal(flat)
+        s = self.s_at_normal(theta)
+        for q in self._pieces:                            # on an edge, slide along it
+            if q.kind != "flat":
+                continue
+            m = np.abs(np.mod(theta - q.n0 + math.pi, 2 * math.pi) - math.pi) <= 1e-12
+            if np.any(m):
+                along = (flat[m] - np.asarray(q.center)) @ np.asarray(q.direction)
+                s[m] = q.s0 + np.clip(along, 0.0, q.length)
+        return s.reshape(p.shape[:-1]), self.signed_distance(p)
+
+    # --- measures ---------------------------------------------------------------------
+    @property
+    def perimeter(self) -> float:
+        return self.length
+
+    @property
+    def area(self) -> float:
+        """Area of P by ½∮(x dy − y dx), piece by piece (an independent check of Steiner's formula).
+
+        On a smooth piece x dy − y dx = h_P (h_P + h_P'') dθ, integrated by parts to
+        [h_P h_P'] + ∫ (h_P² − h_P'²) dθ so that h'' is not needed.
+        """
+        total = 0.0
+        for p in self._pieces:
+            if p.kind == "arc":
+                (cx, cy), rho = p.center, p.radius
+                total += rho * (cx * (math.sin(p.n1) - math.sin(p.n0)) - cy * (math.cos(p.n1) - math.cos(p.n0)))
+                total += rho * rho * (p.n1 - p.n0)
+            elif p.kind == "flat":
+                a = np.asarray(p.center)
+                b = a + p.length * np.asarray(p.direction)
+                total += a[0] * b[1] - a[1] * b[0]
+            else:
+                hp = lambda t: self.shape.support(t) + self.r          # noqa: E731
+                hd = self.shape.support_d
+                edges = p.panels
+                integrand = lambda t: hp(t) ** 2 - hd(t) ** 2         # noqa: E731
+                total += float(np.sum(_gl_integral(integrand, edges[:-1], edges[1:])))
+                total += float(hp(p.n1) * hd(p.n1) - hp(p.n0) * hd(p.n0))
+        return 0.5 * total
+
+
+def grow(shape: ConvexShape, r: float) -> GrownBoundary:
+    """The boundary of shape ⊕ disc(r)."""
+    return GrownBoundary(shape, r)
