@@ -33,7 +33,7 @@ import numpy as np
 from . import _validate
 from .errors import IncompatiblePathsError, InvalidInputError, InvalidParameterError
 
-__all__ = ["Segment", "Path", "wrap_angle"]
+__all__ = ["SegmentBase", "Segment", "Path", "wrap_angle"]
 
 _KINDS = ("S", "P", "L", "R")
 # per kind: pivot offset along the left normal in units of b, heading change per unit amount,
@@ -52,8 +52,36 @@ def wrap_angle(theta):
     return float(w) if w.ndim == 0 else w
 
 
+class SegmentBase:
+    """What a path needs of a segment: the four primitives below, and pieces that follow an
+    obstacle boundary (:class:`mwr.boundary_motion.BoundarySegment`).
+
+    Subclasses provide ``kind``, ``cost(b)``, ``duration(b)``, ``end(q, b)``, ``reversed()``,
+    ``states(q, b, frac)`` (configurations at fractions of the duration) and
+    ``wheels_at(q, b, frac)`` (wheel speeds there); ``transformed``, ``mirrored``,
+    ``scaled`` return the image under the plane transformation (q0 is the start).
+    """
+
+    kind: str
+
+    def states(self, q, b: float, frac) -> np.ndarray:
+        raise NotImplementedError
+
+    def wheels_at(self, q, b: float, frac) -> tuple[np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def transformed(self, angle: float, translation) -> "SegmentBase":
+        return self
+
+    def mirrored(self) -> "SegmentBase":
+        raise NotImplementedError
+
+    def scaled(self, s: float) -> "SegmentBase":
+        raise NotImplementedError
+
+
 @dataclass(frozen=True)
-class Segment:
+class Segment(SegmentBase):
     """One motion primitive at full wheel speed: ``kind`` in S, P, L, R and a signed ``amount``.
 
     The amount is a length for ``S`` and an angle (radians) for the others; its sign is
@@ -142,7 +170,7 @@ class Path:
         object.__setattr__(self, "b", _validate.positive(self.b, "b (half axle length)"))
         segs = tuple(self.segments)
         for i, s in enumerate(segs):
-            if not isinstance(s, Segment):
+            if not isinstance(s, SegmentBase):
                 raise InvalidInputError(f"segments[{i}]", f"must be a Segment, got {type(s).__name__}")
         object.__setattr__(self, "segments", segs)
         q = self.start
@@ -218,9 +246,10 @@ class Path:
         if not self.segments:
             return np.broadcast_to(np.array(self.start), frac.shape + (3,)).copy()
         kinds = [s.kind for s in self.segments]
-        amount = np.array([s.amount for s in self.segments])[idx]
-        pivot = np.array([_PIVOT[k] for k in kinds])[idx] * self.b
-        turn = np.array([_TURN[k] for k in kinds])[idx]
+        primitive = np.array([k in _PIVOT for k in kinds])
+        amount = np.array([s.amount if k in _PIVOT else 0.0 for s, k in zip(self.segments, kinds)])[idx]
+        pivot = np.array([_PIVOT.get(k, 0.0) for k in kinds])[idx] * self.b
+        turn = np.array([_TURN.get(k, 0.0) for k in kinds])[idx]
         straight = np.array([k == "S" for k in kinds])[idx]
         q0 = self._junctions[:-1][idx]
         x0, y0, th0 = q0[..., 0], q0[..., 1], q0[..., 2]
@@ -229,17 +258,24 @@ class Path:
         mid = th0 + 0.5 * d
         lin = np.where(straight, frac * amount, pivot * s)
         direction = np.where(straight, th0, mid)
-        return np.stack([x0 + lin * np.cos(direction), y0 + lin * np.sin(direction), th0 + d], axis=-1)
+        out = np.stack([x0 + lin * np.cos(direction), y0 + lin * np.sin(direction), th0 + d], axis=-1)
+        for k in np.flatnonzero(~primitive):              # boundary pieces and other kinds
+            m = idx == k
+            if np.any(m):
+                out[m] = self.segments[k].states(tuple(self._junctions[k]), self.b, frac[m])
+        return out
 
     def state_at(self, t) -> np.ndarray:
         """Configurations at times ``t`` (scalar or array, clipped to [0, duration]); heading unwrapped."""
-        idx, frac = self._locate(self.switch_times(), t)
-        return self._states(idx, frac)
+        t = np.asarray(t, dtype=float)
+        idx, frac = self._locate(self.switch_times(), t.ravel())
+        return self._states(idx, frac).reshape(t.shape + (3,))
 
     def state_at_cost(self, c) -> np.ndarray:
         """Configurations after wheel rotation ``c`` (cost-to-come) along the path."""
-        idx, frac = self._locate(self._cost_marks(), c)
-        return self._states(idx, frac)
+        c = np.asarray(c, dtype=float)
+        idx, frac = self._locate(self._cost_marks(), c.ravel())
+        return self._states(idx, frac).reshape(c.shape + (3,))
 
     def sample(self, n: int) -> np.ndarray:
         """(n, 3) configurations evenly spaced in time over [0, duration], ends included."""
@@ -250,13 +286,19 @@ class Path:
         return self.state_at_cost(np.linspace(0.0, self.cost, _count(n)))
 
     def wheel_speeds(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """Wheel-speed commands u1(t), u2(t) (piecewise constant, right-continuous)."""
+        """Wheel-speed commands u1(t), u2(t) (piecewise constant on primitives, right-continuous)."""
+        t = np.asarray(t, dtype=float)
         if not self.segments:
-            z = np.zeros_like(np.asarray(t, dtype=float))
-            return z, z.copy()
-        idx, _ = self._locate(self.switch_times(), t)
-        w = np.array([s.wheels for s in self.segments])
-        return w[idx, 0], w[idx, 1]
+            return np.zeros_like(t), np.zeros_like(t)
+        idx, frac = self._locate(self.switch_times(), t.ravel())
+        w = np.array([s.wheels if s.kind in _PIVOT else (0.0, 0.0) for s in self.segments])
+        u1, u2 = w[idx, 0], w[idx, 1]
+        for k, seg in enumerate(self.segments):
+            if seg.kind not in _PIVOT:
+                m = idx == k
+                if np.any(m):
+                    u1[m], u2[m] = seg.wheels_at(tuple(self._junctions[k]), self.b, frac[m])
+        return u1.reshape(t.shape), u2.reshape(t.shape)
 
     # --- transformations --------------------------------------------------------------
     def __add__(self, other: "Path") -> "Path":
@@ -285,7 +327,8 @@ class Path:
         c, s = math.cos(angle), math.sin(angle)
         x, y, th = self.start
         tx, ty = translation
-        return Path((c * x - s * y + tx, s * x + c * y + ty, th + angle), self.segments, self.b)
+        segs = tuple(g if g.kind in _PIVOT else g.transformed(angle, translation) for g in self.segments)
+        return Path((c * x - s * y + tx, s * x + c * y + ty, th + angle), segs, self.b)
 
     def mirrored(self) -> "Path":
         """Image under the reflection (x, y, θ) ↦ (x, -y, -θ)."""
@@ -299,12 +342,15 @@ class Path:
         return Path((s * x, s * y, th), tuple(g.scaled(s) for g in self.segments), self.b * s)
 
     def simplified(self, tol: float = 1e-12) -> "Path":
-        """Drop segments with |amount| ≤ tol and merge neighbours of the same kind and sign."""
-        out: list[Segment] = []
+        """Drop primitives with |amount| ≤ tol and merge neighbouring primitives of the same kind and sign."""
+        out: list[SegmentBase] = []
         for s in self.segments:
+            if s.kind not in _PIVOT:
+                out.append(s)
+                continue
             if abs(s.amount) <= tol:
                 continue
-            if out and out[-1].kind == s.kind and out[-1].sign == s.sign:
+            if out and out[-1].kind == s.kind and isinstance(out[-1], Segment) and out[-1].sign == s.sign:
                 out[-1] = Segment(s.kind, out[-1].amount + s.amount)
             else:
                 out.append(s)
