@@ -88,17 +88,26 @@ class BoundarySegment(SegmentBase):
         return float(p[0]), float(p[1]), float(self._heading(q, self.s1))
 
     def _s_at_time(self, b: float, t) -> np.ndarray:
-        """Arc length reached after time t: t(s) = |s − s0| + b·turning(s), solved by bisection to 1e-13."""
+        """Arc length reached after time t: solves t(σ) = σ + b·turning(s0 ± σ) for the travelled σ.
+
+        t(σ) is increasing with slope 1 + bκ ∈ [1, 1 + b/r]: Newton steps, safeguarded by
+        bisection (κ jumps where a polygon's edge meets a corner arc), to 1e-13.
+        """
         t = np.asarray(t, dtype=float)
         sign = 1.0 if self.ds >= 0 else -1.0
         lo, hi = np.zeros_like(t), np.full_like(t, abs(self.ds))
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            tm = mid + b * np.asarray(self.turning(self.s0 + sign * mid))
-            lo, hi = np.where(tm < t, mid, lo), np.where(tm < t, hi, mid)
-            if np.all(hi - lo <= 1e-13):
+        x = np.clip(t / (1.0 + 0.5 * b / self.boundary.r), lo, hi)
+        for _ in range(100):
+            s = self.s0 + sign * x
+            f = x + b * np.asarray(self.turning(s)) - t
+            lo, hi = np.where(f < 0, x, lo), np.where(f < 0, hi, x)
+            step = x - f / (1.0 + b * self.boundary.curvature(s))
+            x_new = np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi))
+            converged = np.all((np.abs(f) <= 1e-13) | (hi - lo <= 1e-13))
+            x = np.where(np.abs(f) <= 1e-13, x, x_new)
+            if converged:
                 break
-        return self.s0 + sign * 0.5 * (lo + hi)
+        return self.s0 + sign * x
 
     def states(self, q, b: float, frac) -> np.ndarray:
         s = self._s_at_time(b, np.asarray(frac) * self.duration(b))

@@ -1,0 +1,5 @@
+"""The nonholonomic visibility graph (MATH.md §6): tangents, vertices and edge families E1–E7."""
+
+from .tangents import Tangent, common_tangents
+
+__all__ = ["Tangent", "common_tangents"]
