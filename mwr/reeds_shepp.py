@@ -21,6 +21,12 @@ rounding (which is what makes OMPL's RS return too-long paths for very short mov
 see ORACLES.md). Only existence conditions (square roots and inverse cosines of
 admissible arguments) remove candidates.
 
+Near the diagonal q0 ≈ q1 the RS distance is Hölder-½, not Lipschitz: a lateral offset δ
+costs about 2·sqrt(bδ)·… (a few swings), so a perturbation of a configuration at the
+rounding level ε (for instance from rotating the whole query) changes the distance by
+up to ~8·sqrt(b·ε) ≈ 1e-8 for ε ≈ 1e-16. That is the metric, not the implementation;
+the tests state their tolerances accordingly.
+
 The same formulas run on two backends: numpy arrays (batches, no Python loop over
 pairs) and plain floats through :mod:`math` (single queries, low latency).
 """
