@@ -16,3 +16,8 @@ __all__ = ["errors", "MwrError", "Path", "Segment", "wrap_angle", "Robot",
            "FreePath", "free_distance", "free_paths", "shortest_free_path", "loose_paths",
            "Extremal", "extremal"]
 __version__ = "0.1.0"
+
+from . import scenes
+from .scene import Scene, load_scene
+
+__all__ += ["Scene", "load_scene", "scenes"]

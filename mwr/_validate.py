@@ -70,5 +70,5 @@ def point(value, name: str) -> tuple[float, float]:
     if arr.shape != (2,):
         raise InvalidParameterError(name, f"must be a point (x, y) of shape (2,), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise InvalidParameterError(name, f"must be finite, got {tuple(arr)}")
+        raise InvalidParameterError(name, f"must be finite, got ({float(arr[0])}, {float(arr[1])})")
     return float(arr[0]), float(arr[1])

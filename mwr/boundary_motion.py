@@ -133,6 +133,15 @@ class BoundarySegment(SegmentBase):
         s0, _ = moved.nearest(q)
         return BoundarySegment(moved, float(s0), self.ds, self.heading_class, self.obstacle)
 
+    def merged(self, other) -> "BoundarySegment | None":
+        """Two pieces of one boundary run in the same class and sense, end to start, as one."""
+        if (isinstance(other, BoundarySegment) and other.boundary is self.boundary
+                and other.heading_class == self.heading_class and (other.ds >= 0) == (self.ds >= 0)
+                and abs(math.remainder(other.s0 - self.s1, self.boundary.length)) <= 1e-9
+                and abs(self.ds + other.ds) < self.boundary.length):
+            return BoundarySegment(self.boundary, self.s0, self.ds + other.ds, self.heading_class, self.obstacle)
+        return None
+
     def mirrored(self):
         raise MwrError("mirroring a path that follows an obstacle boundary is not supported")
 

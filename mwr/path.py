@@ -79,6 +79,10 @@ class SegmentBase:
     def scaled(self, s: float) -> "SegmentBase":
         raise NotImplementedError
 
+    def merged(self, other: "SegmentBase") -> "SegmentBase | None":
+        """This segment followed by ``other`` as one segment, or None if they do not combine."""
+        return None
+
 
 @dataclass(frozen=True)
 class Segment(SegmentBase):
@@ -147,6 +151,11 @@ class Segment(SegmentBase):
     def scaled(self, s: float) -> "Segment":
         """Under a scaling of the plane (and of b) by s: lengths scale, angles do not."""
         return Segment("S", self.amount * s) if self.kind == "S" else self
+
+    def merged(self, other: SegmentBase) -> "Segment | None":
+        if isinstance(other, Segment) and other.kind == self.kind and other.sign == self.sign:
+            return Segment(self.kind, self.amount + other.amount)
+        return None
 
     def __str__(self) -> str:
         return f"{self.kind}{'+' if self.amount >= 0 else '-'}{abs(self.amount):.2f}"
@@ -342,16 +351,15 @@ class Path:
         return Path((s * x, s * y, th), tuple(g.scaled(s) for g in self.segments), self.b * s)
 
     def simplified(self, tol: float = 1e-12) -> "Path":
-        """Drop primitives with |amount| ≤ tol and merge neighbouring primitives of the same kind and sign."""
+        """Drop primitives with |amount| ≤ tol and merge neighbours that combine (same kind and sign;
+        boundary pieces continuing one another)."""
         out: list[SegmentBase] = []
         for s in self.segments:
-            if s.kind not in _PIVOT:
-                out.append(s)
+            if s.kind in _PIVOT and abs(s.amount) <= tol:
                 continue
-            if abs(s.amount) <= tol:
-                continue
-            if out and out[-1].kind == s.kind and isinstance(out[-1], Segment) and out[-1].sign == s.sign:
-                out[-1] = Segment(s.kind, out[-1].amount + s.amount)
+            joined = out[-1].merged(s) if out else None
+            if joined is not None:
+                out[-1] = joined
             else:
                 out.append(s)
         return Path(self.start, tuple(out), self.b)

@@ -12,6 +12,13 @@ from .ellipse import Ellipse
 from .pieces import Arc, Curve, Flat
 from .polygon import Polygon
 from .registry import SHAPE_TYPES, from_dict, register
+from .capsule import Capsule
+from .hull import ConvexHull
+from .minkowski import MinkowskiSum
+from .rounded_box import RoundedBox
+from .superellipse import Superellipse
+from .support_shape import SupportShape
 
 __all__ = ["ConvexShape", "GrownBoundary", "grow", "Disc", "Polygon", "Ellipse", "Arc", "Flat", "Curve",
            "unit", "unit_perp", "SHAPE_TYPES", "from_dict", "register"]
+__all__ += ["Superellipse", "Capsule", "RoundedBox", "ConvexHull", "MinkowskiSum", "SupportShape"]

@@ -12,8 +12,9 @@ m(p) = sd(p, O) − r for the robot radius r (MATH.md §7).
 
 A new shape needs ``support``, ``support_d``, ``pieces``, ``area``, ``perimeter``,
 ``moved`` and ``to_dict``; everything else (the grown boundary, distances, collision,
-the planner) works from those. ``support_dd`` defaults to a central difference of
-``support_d`` (approximate, about 1e-7); shapes with a closed form override it.
+the planner) works from those. ``support_dd`` (used for curvature and for Newton steps in
+the boundary's arc-length inversion) defaults to a central difference of ``support_d``
+(approximate, about 1e-7); shapes with a closed form override it.
 """
 
 from __future__ import annotations
@@ -95,9 +96,11 @@ class ConvexShape(ABC):
         """sd(p, O) for points of shape (..., 2): distance outside, minus the depth inside.
 
         Generic form: the maximum over θ of p·u(θ) − h(θ), bracketed on 256 normal angles
-        (every local maximum's sign change of the derivative is caught unless two
-        extrema share one 1.4° cell) and refined by safeguarded Newton to 1e-14 rad.
-        Discs and polygons override this with closed forms.
+        plus the shape's breakpoints (every local maximum's sign change of the derivative
+        f'(θ) = p·u'(θ) − h'(θ) is caught unless two extrema share one 1.4° cell) and
+        refined by bisection on the sign of f' down to adjacent floating-point angles. It
+        needs only h and h' (robust where h'' is huge or h' jumps, as at a Minkowski sum's
+        edges). Shapes with a closed form (disc, polygon, capsule, rounded box) override it.
         """
         p = np.asarray(points, dtype=float)
         theta = _argmax_normal(self, p.reshape(-1, 2))
@@ -137,51 +140,51 @@ class ConvexShape(ABC):
         return f"{type(self).__name__}({self.to_dict()})"
 
 
-_GRID = np.linspace(-math.pi, math.pi, 257)[:-1]
+_N = 256
 
 
-def _argmax_normal(shape: ConvexShape, p: np.ndarray) -> np.ndarray:
-    """Vectorised global maximiser of f(θ) = p·u(θ) − h(θ) (see ``signed_distance``)."""
-    n = len(p)
-    grid = _GRID
+def _grid(shape) -> np.ndarray:
+    g = np.linspace(-math.pi, math.pi, _N + 1)[:-1]
+    bp = np.asarray(shape.breakpoints(), dtype=float)
+    if bp.size:
+        bp = np.mod(bp + math.pi, 2 * math.pi) - math.pi
+        g = np.unique(np.r_[g, bp])
+    return g
+
+
+def _argmax_normal(shape, p: np.ndarray) -> np.ndarray:
+    """Global maximiser θ* of p·u(θ) − h(θ) for points p of shape (n, 2) (see ``signed_distance``)."""
+    grid = _grid(shape)
+    nxt = np.r_[grid[1:], grid[0] + 2 * math.pi]
     u, up = unit(grid), unit_perp(grid)
-    h, hd = shape.support(grid), shape.support_d(grid)
-    f = p @ u.T - h                                # (n, G)
-    g = p @ up.T - hd                              # f'(θ)
-    g_next = np.roll(g, -1, axis=1)
-    brackets = (g > 0) & (g_next <= 0)             # a local maximum in (θ_j, θ_{j+1}]
+    f = p @ u.T - shape.support(grid)
+    g = p @ up.T - shape.support_d(grid)
+    g_next = p @ unit_perp(nxt).T - shape.support_d(nxt)
     best_theta = grid[np.argmax(f, axis=1)]
     best_val = np.max(f, axis=1)
-    rows, cols = np.nonzero(brackets)
+    rows, cols = np.nonzero((g > 0) & (g_next <= 0))
     if rows.size:
-        lo = grid[cols]
-        hi = lo + (grid[1] - grid[0])
-        theta = _refine(shape, p[rows], lo, hi)
-        val = np.einsum("ij,ij->i", p[rows], unit(theta)) - shape.support(theta)
-        order = np.lexsort((val, rows))            # per row, the largest refined maximum comes last
+        q = p[rows]
+        lo, hi = grid[cols].copy(), nxt[cols].copy()
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            active = (mid > lo) & (mid < hi)
+            if not np.any(active):
+                break
+            gm = np.einsum("ij,ij->i", q, unit_perp(mid)) - shape.support_d(mid)
+            up_ = active & (gm > 0)
+            down = active & ~(gm > 0)
+            lo = np.where(up_, mid, lo)
+            hi = np.where(down, mid, hi)
+        cand = np.stack([lo, hi], axis=1)                       # the root lies between adjacent floats
+        vals = np.stack([np.einsum("ij,ij->i", q, unit(c)) - shape.support(c) for c in cand.T], axis=1)
+        k = np.argmax(vals, axis=1)
+        theta = cand[np.arange(len(k)), k]
+        val = vals[np.arange(len(k)), k]
+        order = np.lexsort((val, rows))
         last = np.r_[rows[order][1:] != rows[order][:-1], True]
         sel = order[last]
         take = val[sel] >= best_val[rows[sel]]
         best_theta[rows[sel][take]] = theta[sel][take]
+        best_val[rows[sel][take]] = val[sel][take]
     return best_theta
-
-
-def _refine(shape: ConvexShape, p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Root of f'(θ) = p·u'(θ) − h'(θ) in [lo, hi] (f' > 0 at lo, ≤ 0 at hi): Newton with bisection."""
-    lo, hi = lo.copy(), hi.copy()
-    t = 0.5 * (lo + hi)
-    for _ in range(80):
-        g = np.einsum("ij,ij->i", p, unit_perp(t)) - shape.support_d(t)
-        dg = -np.einsum("ij,ij->i", p, unit(t)) - shape.support_dd(t)
-        pos = g > 0
-        lo = np.where(pos, t, lo)
-        hi = np.where(pos, hi, t)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = t - g / dg
-        inside = np.isfinite(step) & (step > lo) & (step < hi)
-        t_new = np.where(inside, step, 0.5 * (lo + hi))
-        if np.all(np.abs(t_new - t) <= 1e-14) or np.all(hi - lo <= 1e-14):
-            t = t_new
-            break
-        t = t_new
-    return t

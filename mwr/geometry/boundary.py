@@ -7,8 +7,10 @@ ds = (h + h'' + r) dθ, so over a smooth piece
 
     s(θ) − s(θ0) = h'(θ) − h'(θ0) + ∫_{θ0}^{θ} h dθ' + r (θ − θ0),
 
-which needs only h and h' (Gauss–Legendre, 20 nodes on panels of at most π/16 split at
-the shape's breakpoints: about 1e-15 relative for analytic h). Arcs (discs, polygon
+which needs only h and h' (Gauss–Legendre, 20 nodes on panels of at most π/128, split at
+the shape's breakpoints and graded geometrically towards them, where h may be only
+Hölder-continuous: about 1e-15 relative for analytic h, and 1e-10 or better in the
+tests for eccentric ellipses and superellipses). Arcs (discs, polygon
 corners) and flats (polygon edges) are exact. The inverse θ(s) on a smooth piece is a
 bracketed Newton iteration to 1e-13 in s.
 
@@ -30,7 +32,8 @@ from .pieces import Arc, Curve, Flat
 __all__ = ["GrownBoundary", "grow"]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(20)
-_PANEL = math.pi / 16
+_PANEL = math.pi / 128
+_GRADING = 0.15 ** np.arange(1, 40)      # panel edges approaching a breakpoint: δ·0.15^k
 
 
 def _gl_integral(f, a, b):
@@ -54,6 +57,7 @@ class _Piece:
     direction: tuple = ()  # flat: unit tangent
     panels: np.ndarray | None = None   # curve: panel edges in θ
     cum_h: np.ndarray | None = None    # curve: ∫ h from n0 to each panel edge
+    edge_s: np.ndarray | None = None   # curve: arc length at each panel edge
 
 
 @dataclass(frozen=True)
@@ -97,16 +101,22 @@ class GrownBoundary:
                     cuts.append(t)
                 t += 2 * math.pi
         cuts = sorted(set(cuts))
+        breaks = set(cuts[1:-1])
         edges = [cuts[0]]
         for a, b in zip(cuts[:-1], cuts[1:]):
             m = max(1, math.ceil((b - a) / _PANEL))
-            edges.extend(np.linspace(a, b, m + 1)[1:])
+            inner = list(np.linspace(a, b, m + 1)[1:-1])
+            width = (b - a) / m
+            left = [a + width * g for g in _GRADING if width * g > 1e-13] if a in breaks else []
+            right = [b - width * g for g in _GRADING if width * g > 1e-13] if b in breaks else []
+            edges.extend(sorted(set(left + inner + right + [b])))
         edges = np.array(edges)
         h = piece.shape.support
         cum = np.r_[0.0, np.cumsum(_gl_integral(h, edges[:-1], edges[1:]))]
         hd = piece.shape.support_d
-        length = float(hd(piece.n1) - hd(piece.n0) + cum[-1] + r * (piece.n1 - piece.n0))
-        return _Piece("curve", s0, length, piece.n0, piece.n1, panels=edges, cum_h=cum)
+        edge_s = s0 + hd(edges) - hd(piece.n0) + cum + r * (edges - piece.n0)
+        length = float(edge_s[-1] - s0)
+        return _Piece("curve", s0, length, piece.n0, piece.n1, panels=edges, cum_h=cum, edge_s=edge_s)
 
     # --- smooth pieces: s(θ) and θ(s) -----------------------------------------------------
     def _curve_s(self, p: _Piece, theta: np.ndarray) -> np.ndarray:
@@ -117,22 +127,22 @@ class GrownBoundary:
         return p.s0 + hd(theta) - hd(p.n0) + p.cum_h[j] + part + self.r * (theta - p.n0)
 
     def _curve_theta(self, p: _Piece, s: np.ndarray) -> np.ndarray:
-        edge_s = self._curve_s(p, p.panels)
+        edge_s = p.edge_s
         j = np.clip(np.searchsorted(edge_s, s, side="right") - 1, 0, len(p.panels) - 2)
         lo, hi = p.panels[j].copy(), p.panels[j + 1].copy()
         s_lo, s_hi = edge_s[j], edge_s[j + 1]
         t = lo + (hi - lo) * np.clip((s - s_lo) / np.where(s_hi > s_lo, s_hi - s_lo, 1.0), 0, 1)
-        for _ in range(60):
+        tol = 1e-13 * (1 + self.length)
+        for _ in range(100):
             f = self._curve_s(p, t) - s
+            done = np.abs(f) <= tol
+            if np.all(done):
+                break
             lo = np.where(f < 0, t, lo)
             hi = np.where(f < 0, hi, t)
             rate = self.shape.support(t) + self.shape.support_dd(t) + self.r
             step = t - f / rate
-            t_new = np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi))
-            done = np.all(np.abs(f) <= 1e-13 * (1 + self.length))
-            t = t_new
-            if done:
-                break
+            t = np.where(done, t, np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi)))
         return t
 
     # --- evaluation by arc length ---------------------------------------------------------

@@ -49,3 +49,47 @@ def from_dict(d: dict, name: str = "obstacle") -> ConvexShape:
         raise InvalidShapeError(name, f"{kind}: {exc.rule}") from None
     except (TypeError, ValueError) as exc:
         raise InvalidShapeError(name, f"{kind}: {exc}") from None
+
+
+# --- further shape types (superellipse, capsule, rounded box, hull, Minkowski sum) -----------------
+from .capsule import Capsule  # noqa: E402
+from .hull import ConvexHull  # noqa: E402
+from .minkowski import MinkowskiSum  # noqa: E402
+from .rounded_box import RoundedBox  # noqa: E402
+from .superellipse import Superellipse  # noqa: E402
+
+
+def _superellipse(d):
+    return Superellipse(d["center"], d["axes"], d["exponent"], d.get("angle", 0.0))
+
+
+def _capsule(d):
+    return Capsule(d["a"], d["b"], d["radius"])
+
+
+def _rounded_box(d):
+    return RoundedBox(d["center"], d["size"], d["radius"], d.get("angle", 0.0))
+
+
+def _hull(d):
+    return ConvexHull(d["points"])
+
+
+def _minkowski(d):
+    shapes = d["shapes"]
+    if not isinstance(shapes, (list, tuple)):
+        raise InvalidShapeError("minkowski", f"'shapes' must be a list of shape objects, got {type(shapes).__name__}")
+    summands = []
+    for i, s in enumerate(shapes):
+        try:
+            summands.append(from_dict(s, name=f"shapes[{i}]"))
+        except InvalidShapeError as exc:          # keep the summand's index in the message
+            raise InvalidShapeError("minkowski", f"{exc.argument}: {exc.rule}") from None
+    return MinkowskiSum(tuple(summands))
+
+
+register("superellipse", _superellipse)
+register("capsule", _capsule)
+register("rounded_box", _rounded_box)
+register("hull", _hull)
+register("minkowski", _minkowski)
