@@ -1,23 +1,26 @@
 """mwr — exact minimum wheel-rotation paths for a differential-drive disc robot.
 
 The obstacle-free optimum is the Reeds–Shepp path with turning radius b (MATH.md §2);
-paths are sequences of full-wheel-speed primitives integrated in closed form.
+paths are sequences of full-wheel-speed primitives integrated in closed form. Among
+convex obstacles (``mwr.geometry``, ``mwr.scene``) the planner searches the
+nonholonomic visibility graph of the seed paper (``mwr.planner``, in progress).
 """
 
-from . import errors
+from . import errors, geometry
 from .errors import MwrError
 from .extremal import Extremal, extremal
 from .loose import loose_paths
 from .path import Path, Segment, wrap_angle
 from .reeds_shepp import FreePath, free_distance, free_paths, shortest_free_path
 from .robot import Robot
-
-__all__ = ["errors", "MwrError", "Path", "Segment", "wrap_angle", "Robot",
-           "FreePath", "free_distance", "free_paths", "shortest_free_path", "loose_paths",
-           "Extremal", "extremal"]
-__version__ = "0.1.0"
-
-from . import scenes
 from .scene import Scene, load_scene
+from . import scenes
+from .collision import is_free, path_clearance, segment_clearance
+from .planner import Plan, build_graph, plan
+from .reference import plan_reference
 
-__all__ += ["Scene", "load_scene", "scenes"]
+__all__ = ["errors", "geometry", "MwrError", "Path", "Segment", "wrap_angle", "Robot",
+           "FreePath", "free_distance", "free_paths", "shortest_free_path", "loose_paths",
+           "Extremal", "extremal", "Scene", "load_scene", "scenes",
+           "is_free", "path_clearance", "segment_clearance", "Plan", "build_graph", "plan", "plan_reference"]
+__version__ = "0.1.0"

@@ -20,7 +20,20 @@ def test_readme_python_blocks_run():
         exec(compile(block, "README.md", "exec"), {})
 
 
-@pytest.mark.parametrize("name", ["reeds_shepp", "path", "robot", "extremal", "loose"])
+@pytest.mark.parametrize("name", ["reeds_shepp", "path", "robot", "extremal", "loose", "collision", "scenes"])
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(f"mwr.{name}"), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
+
+
+def test_readme_scene_files_load():
+    import json
+
+    import mwr
+
+    text = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```json\n(.*?)```", text, flags=re.S)
+    assert blocks
+    for block in blocks:
+        scene = mwr.load_scene(json.loads(block))
+        assert scene.obstacles and scene.start is not None

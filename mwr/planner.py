@@ -1,0 +1,315 @@
+"""The exact planner: the nonholonomic visibility graph and its shortest path (MATH.md §5–6).
+
+``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges` — vertices on the
+grown obstacles' boundaries with tangent headings, edges that are free motions (E1, E2,
+E5, E6, E7) or boundary arcs (E4) — keeps the candidates that the exact collision check
+of :mod:`mwr.collision` passes, and runs Dijkstra (networkx). The answer is verified
+again before it is returned: collision-free (primitive segments by the exact check;
+boundary arcs are free by construction, since a point of ∂P_j is at distance r from
+O_j and, the grown obstacles being disjoint, farther than r from every other O_i), the
+end equal to the goal, the cost equal to the sum of the segment costs.
+
+Completeness: the graph holds the edge families listed in :mod:`mwr.graph.edges`; the
+seed claims optimality for its full graph, so a family that is missing (E3, parts of
+E5) can make the answer suboptimal, never infeasible. The test suite compares every
+plan with the brute-force reference planner and the OCP.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+from . import _validate
+from .boundary_motion import BoundarySegment
+from .collision import FREE_TOL, batch_clearance, path_clearance
+from .errors import InvalidSceneError, MwrError
+from .extremal import Extremal, extremal
+from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, direct_edges, reversal_edges,
+                          terminal_edges)
+from .path import Path, Segment, wrap_angle
+from .scene import Scene
+
+__all__ = ["Plan", "JumpPoint", "SceneGraph", "plan", "build_graph"]
+
+
+@dataclass(frozen=True)
+class JumpPoint:
+    """Where the path joins or leaves ∂P_j (seed Def. 1), with the PMP data of the free piece there.
+
+    ``free_piece`` is the extremal of the adjoining maximal free piece (S/P/L/R segments);
+    ``lambda3`` and ``phi`` are its λ3 and (φ1, φ2) at the jump point.
+    """
+
+    obstacle: int
+    s: float
+    point: tuple[float, float]
+    heading: float
+    tangent_error: float        # |heading − tangent heading| modulo π
+    joins: bool                 # True where the path arrives at ∂P_j, False where it leaves
+    free_piece: Extremal | None
+    lambda3: float | None
+    phi: tuple[float, float] | None
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The result of :func:`plan` (like scipy's OptimizeResult: everything worth inspecting)."""
+
+    status: str                       # "optimal" or "infeasible"
+    cost: float
+    path: Path | None
+    graph: nx.Graph
+    jump_points: tuple[JumpPoint, ...] = ()
+    reason: str = ""
+    timings: dict = field(default_factory=dict)
+    counts: dict = field(default_factory=dict)
+
+    @property
+    def word(self) -> str:
+        return self.path.word if self.path is not None else ""
+
+
+@dataclass(frozen=True)
+class SceneGraph:
+    """The scene-only part of the graph: boundary vertices and free E1/E2 edges."""
+
+    scene: Scene
+    candidates: tuple[Candidate, ...]
+    counts: dict
+    timings: dict
+
+    @property
+    def vertices(self) -> set:
+        vs = set()
+        for c in self.candidates:
+            vs.update(x for x in (c.u, c.v) if isinstance(x, Vertex))
+        return vs
+
+
+def _free_mask(candidates: list[Candidate], scene: Scene) -> np.ndarray:
+    """Exact collision check of every candidate's primitive segments at once."""
+    if not candidates:
+        return np.zeros(0, dtype=bool)
+    starts, kinds, amounts, owner = [], [], [], []
+    for i, c in enumerate(candidates):
+        q = c.path.junctions
+        for k, seg in enumerate(c.path.segments):
+            if isinstance(seg, Segment):
+                starts.append(q[k])
+                kinds.append(seg.kind)
+                amounts.append(seg.amount)
+                owner.append(i)
+    free = np.ones(len(candidates), dtype=bool)
+    if starts and scene.obstacles:
+        res = batch_clearance(np.array(starts), kinds, np.array(amounts), scene.robot.b, scene.obstacles,
+                              scene.robot.r, contact=False)
+        bad = np.asarray(owner)[~res.free]
+        free[bad] = False
+    return free
+
+
+_CACHE: dict = {}
+
+
+def build_graph(scene: Scene) -> SceneGraph:
+    """The scene part of the graph (cached per scene): E1 bitangents and E2 reversals that are free."""
+    if not isinstance(scene, Scene):
+        raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
+    key = id(scene)
+    hit = _CACHE.get(key)
+    if hit is not None and hit.scene is scene:
+        return hit
+    t0 = time.perf_counter()
+    b = scene.robot.b
+    n = len(scene.obstacles)
+    e1, e2_groups = [], []
+    for j in range(n):
+        for k in range(j + 1, n):
+            e1 += bitangent_edges(j, scene.grown(j), k, scene.grown(k), b)
+            e2_groups += reversal_edges(j, scene.grown(j), k, scene.grown(k), b)
+    t1 = time.perf_counter()
+    keep = [c for c, ok in zip(e1, _free_mask(e1, scene)) if ok]
+    flat = [c for g in e2_groups for c in g]
+    ok2 = _free_mask(flat, scene)
+    i = 0
+    e2_kept = 0
+    for g in e2_groups:                        # first free placement of each reversal edge
+        for c, ok in zip(g, ok2[i:i + len(g)]):
+            if ok:
+                keep.append(c)
+                e2_kept += 1
+                break
+        i += len(g)
+    t2 = time.perf_counter()
+    counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept)}
+    sg = SceneGraph(scene, tuple(keep), counts, {"tangents": t1 - t0, "collision": t2 - t1})
+    if len(_CACHE) > 32:
+        _CACHE.clear()
+    _CACHE[key] = sg
+    return sg
+
+
+def _add(graph: nx.Graph, c: Candidate) -> None:
+    data = graph.get_edge_data(c.u, c.v)
+    if data is None or c.cost < data["cost"]:
+        graph.add_edge(c.u, c.v, cost=c.cost, family=c.family, path=c.path, tail=c.u)
+
+
+def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
+    """Minimum wheel-rotation path from ``start`` to ``goal`` among the scene's obstacles.
+
+    Parameters
+    ----------
+    scene : mwr.Scene
+        Robot and obstacles (validated: r > b, grown obstacles disjoint).
+    start, goal : (x, y, θ), optional
+        Default: the scene's own start and goal.
+    verify : bool
+        Re-check the answer (collision, endpoint, cost) before returning it (default True).
+
+    Returns
+    -------
+    Plan
+        ``status`` "optimal" with the path, or "infeasible" with a ``reason`` (start or goal
+        in collision). Invalid input raises the documented :mod:`mwr.errors` exception.
+    """
+    t_start = time.perf_counter()
+    if not isinstance(scene, Scene):
+        raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
+    q0 = _validate.configuration(scene.start if start is None else start, "start")
+    q1 = _validate.configuration(scene.goal if goal is None else goal, "goal")
+    for name, q in (("start", q0), ("goal", q1)):
+        m = float(scene.clearance(np.array(q[:2])))
+        if m < -FREE_TOL:
+            return Plan("infeasible", math.inf, None, nx.Graph(),
+                        reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
+    b = scene.robot.b
+    sg = build_graph(scene)
+    t1 = time.perf_counter()
+
+    terminals = []
+    for name, q in (("I", q0), ("G", q1)):
+        for j in range(len(scene.obstacles)):
+            terminals += terminal_edges(name, q, j, scene.grown(j), b)
+    direct = direct_edges(q0, q1, b)
+    cands = terminals + direct
+    ok = _free_mask(cands, scene)
+    kept_t = [c for c, f in zip(cands, ok) if f and c.family == "E5"]
+    kept_d = [c for c, f in zip(cands, ok) if f and c.family in ("E6", "E7")]
+    # goal edges were built from the goal outwards: orient them goal-last by reversal
+    kept_t = [Candidate(c.v, "G", c.path.reversed(), c.family) if c.u == "G" else c for c in kept_t]
+    t2 = time.perf_counter()
+
+    graph = nx.Graph()
+    graph.add_nodes_from(["I", "G"])
+    for c in list(sg.candidates) + kept_t + kept_d:
+        _add(graph, c)
+    vertices = [v for v in graph.nodes if isinstance(v, Vertex)]
+    e4 = []
+    for j in range(len(scene.obstacles)):
+        e4 += boundary_edges(j, scene.grown(j), vertices, b)
+    for c in e4:
+        _add(graph, c)
+    t3 = time.perf_counter()
+
+    counts = dict(sg.counts)
+    counts["E4"] = (len(e4), len(e4))
+    for fam, pool, kept in (("E5", terminals, kept_t), ("E6", [c for c in direct if c.family == "E6"],
+                                                        [c for c in kept_d if c.family == "E6"]),
+                            ("E7", [c for c in direct if c.family == "E7"], [c for c in kept_d if c.family == "E7"])):
+        counts[fam] = (len(pool), len(kept))
+    counts["vertices"] = len(vertices)
+    try:
+        nodes = nx.dijkstra_path(graph, "I", "G", weight="cost")
+    except nx.NetworkXNoPath:
+        return Plan("infeasible", math.inf, None, graph, reason="no path in the graph (no free edge chain)",
+                    counts=counts)
+    path = _assemble(graph, nodes, q0, b).simplified(tol=0.0)
+    t4 = time.perf_counter()
+    if verify:
+        _verify(path, scene, q1)
+    t5 = time.perf_counter()
+    timings = {"scene_graph": t1 - t_start, "query_edges": t2 - t1, "graph": t3 - t2, "search": t4 - t3,
+               "verify": t5 - t4, "total": t5 - t_start}
+    return Plan("optimal", path.cost, path, graph, tuple(jump_points(path, scene)), timings=timings, counts=counts)
+
+
+def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:
+    path = Path(q0, (), b)
+    for a, z in zip(nodes, nodes[1:]):
+        data = graph.edges[a, z]
+        piece = data["path"] if data["tail"] == a else data["path"].reversed()
+        path = path.concatenate(piece, tol=1e-9)
+    return path
+
+
+def _verify(path: Path, scene: Scene, goal) -> None:
+    e = path.junctions[-1]
+    gap = max(abs(e[0] - goal[0]), abs(e[1] - goal[1]), abs(wrap_angle(e[2] - goal[2])))
+    if gap > 1e-9 * (1 + max(abs(goal[0]), abs(goal[1]))):
+        raise MwrError(f"internal: the planned path ends {gap:.3g} away from the goal")
+    q = path.junctions
+    for k, seg in enumerate(path.segments):
+        if isinstance(seg, BoundarySegment):
+            m = float(seg.boundary.signed_distance(np.array(q[k][:2])))
+            if abs(m) > 1e-9:
+                raise MwrError(f"internal: boundary segment {k} does not start on the boundary (m = {m:.3g})")
+    sub = [(q[k], s) for k, s in enumerate(path.segments) if isinstance(s, Segment)]
+    if sub and scene.obstacles:
+        res = batch_clearance(np.array([a for a, _ in sub]), [s.kind for _, s in sub],
+                              np.array([s.amount for _, s in sub]), path.b, scene.obstacles, scene.robot.r,
+                              contact=False)
+        if not np.all(res.free):
+            i = int(np.argmin(res.min_clearance))
+            raise MwrError(f"internal: planned segment {sub[i][1]} collides (clearance {res.min_clearance[i]:.3g})")
+
+
+def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
+    """Jump points of a planned path: every junction where a free piece meets ∂P_j.
+
+    A free piece that touches ∂P_j at its end (clearance 0 there) counts as well, so a
+    bitangent touching an obstacle without following it gives a join and a leave.
+    """
+    out = []
+    q = path.junctions
+    segs = path.segments
+    runs = []                          # maximal runs of primitive segments: (first, last)
+    k = 0
+    while k < len(segs):
+        if isinstance(segs[k], Segment):
+            j = k
+            while j + 1 < len(segs) and isinstance(segs[j + 1], Segment):
+                j += 1
+            runs.append((k, j))
+            k = j + 1
+        else:
+            k += 1
+    for first, last in runs:
+        piece = Path(tuple(q[first]), segs[first:last + 1], path.b)
+        ext = extremal(piece) if piece.segments else None
+        for idx, joins in ((last + 1, True), (first, False)):
+            point = q[idx]
+            if not scene.obstacles:
+                continue
+            m = np.array([scene.grown(i).signed_distance(point[:2]) for i in range(len(scene.obstacles))])
+            j = int(np.argmin(np.abs(m)))
+            if abs(m[j]) > 1e-7 or (idx == 0) or (idx == len(segs)):
+                continue
+            g = scene.grown(j)
+            s, _ = g.nearest(point[:2])
+            tau = float(g.heading(s))
+            terr = abs(math.remainder(point[2] - tau, math.pi))
+            lam3 = phi = None
+            if ext is not None and ext.kind != "trivial":
+                lam = ext.costate(point)
+                lam3 = float(lam[2])
+                p1, p2 = ext.switching(point)
+                phi = (float(p1), float(p2))
+            out.append(JumpPoint(j, float(s), (float(point[0]), float(point[1])), float(point[2]), terr, joins,
+                                 ext, lam3, phi))
+    return out

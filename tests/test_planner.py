@@ -1,0 +1,95 @@
+"""The exact planner (issue 4): what holds now, and the known gap against the reference planner."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import mwr
+from mwr import scenes
+from mwr.boundary_motion import BoundarySegment
+from mwr.collision import path_clearance
+from mwr.planner import plan
+from mwr.reference import plan_reference
+
+from .conftest import heading_error
+
+SHIPPED = [n for n in scenes.names()]
+
+
+def dense_clearance(path, scene, n=4000):
+    """Independent dense check: min over samples of min_i sd − r, sd from each shape's own function."""
+    q = path.sample(n)
+    return float(np.min(scene.clearance(q[:, :2])))
+
+
+@pytest.fixture(scope="module")
+def plans():
+    return {n: plan(scenes.load(n)) for n in SHIPPED}
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_plans_are_free_exact_and_consistent(plans, name):
+    sc = scenes.load(name)
+    p = plans[name]
+    assert p.status == "optimal", p.reason
+    end = np.array(p.path.end)
+    assert np.abs(end[:2] - np.array(sc.goal[:2])).max() <= 1e-9
+    assert heading_error(end[2], sc.goal[2]) <= 1e-9
+    assert np.allclose(p.path.start, sc.start, atol=0)
+    assert p.cost == pytest.approx(sum(s.cost(sc.robot.b) for s in p.path.segments), rel=1e-12)
+    assert p.cost >= mwr.free_distance(sc.start, sc.goal, sc.robot.b) - 1e-9
+    prim = [(k, s) for k, s in enumerate(p.path.segments) if not isinstance(s, BoundarySegment)]
+    for k, seg in prim:
+        sub = mwr.Path(tuple(p.path.junctions[k]), (seg,), sc.robot.b)
+        assert path_clearance(sub, sc.obstacles, sc.robot.r).free
+    assert dense_clearance(p.path, sc) >= -1e-9
+
+
+@pytest.mark.parametrize("name", ["single_disc", "two_discs", "fig3_bitangents"])
+def test_jump_points_satisfy_the_lemmas(plans, name):
+    """MATH.md §5: heading tangent to ∂P; on a tight free piece λ3 = 0 and φ1 = φ2 = ±1 there."""
+    p = plans[name]
+    assert p.jump_points
+    for jp in p.jump_points:
+        assert jp.tangent_error <= 1e-9
+        if jp.free_piece is not None and jp.free_piece.kind == "tight":
+            assert abs(jp.lambda3) <= 1e-9
+            assert abs(jp.phi[0] - jp.phi[1]) <= 1e-9 and abs(abs(jp.phi[0]) - 1) <= 1e-9
+
+
+@pytest.mark.parametrize("name", ["single_disc", "two_discs", "fig3_bitangents", "narrow_passage"])
+def test_invariances(plans, name):
+    sc = scenes.load(name)
+    p = plans[name]
+    moved = sc.moved(0.7, (1.5, -2.0))
+    assert plan(moved).cost == pytest.approx(p.cost, rel=1e-9)
+    assert plan(sc.scaled(1.7)).cost == pytest.approx(1.7 * p.cost, rel=1e-9)
+    assert plan(sc, sc.goal, sc.start).cost == pytest.approx(p.cost, rel=1e-9)
+
+
+@pytest.mark.parametrize("name", ["single_disc", "two_discs", "fig3_bitangents", "narrow_passage"])
+def test_never_worse_than_the_reference(plans, name):
+    ref = plan_reference(scenes.load(name), resolution=12)
+    assert plans[name].cost <= ref.cost + 1e-9
+
+
+@pytest.mark.xfail(strict=True, reason="edge families E3 and the swing arrivals of E5 are not built yet: "
+                                       "the reference planner finds 2.987 where the graph gives 6.407")
+def test_fig4_needs_the_equal_angle_and_swing_arrival_families(plans):
+    ref = plan_reference(scenes.load("fig4_equal_angle"), resolution=8)
+    assert plans["fig4_equal_angle"].cost <= ref.cost + 1e-9
+
+
+def test_goal_in_collision_is_infeasible():
+    sc = scenes.load("single_disc")
+    p = plan(sc, sc.start, (sc.obstacles[0].center[0], sc.obstacles[0].center[1], 0.0))
+    assert p.status == "infeasible" and "goal" in p.reason and p.path is None
+
+
+def test_free_space_plan_is_the_rs_optimum():
+    sc = scenes.load("free_space")
+    p = plan(sc)
+    assert p.cost == pytest.approx(mwr.free_distance(sc.start, sc.goal, sc.robot.b), rel=1e-12)
