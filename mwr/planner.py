@@ -26,8 +26,8 @@ import numpy as np
 
 from . import _validate
 from .boundary_motion import BoundarySegment
-from .collision import FREE_TOL, batch_clearance, path_clearance
-from .errors import InvalidSceneError, MwrError
+from .collision import FREE_TOL, batch_clearance
+from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, direct_edges, reversal_edges,
                           terminal_edges)

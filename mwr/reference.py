@@ -18,11 +18,9 @@ import networkx as nx
 import numpy as np
 
 from . import _validate
-from .collision import batch_clearance
 from .errors import MwrError
-from .graph.edges import Vertex, boundary_edges
-from .path import Path, Segment
-from .planner import Plan, _add, _assemble, _verify
+from .graph.edges import Candidate, Vertex, boundary_edges
+from .planner import Plan, _add, _assemble, _free_mask, _verify
 from .reeds_shepp import free_paths
 from .scene import Scene
 
@@ -38,7 +36,7 @@ def plan_reference(scene: Scene, start=None, goal=None, resolution: int = 16, *,
     t0 = time.perf_counter()
     q0 = _validate.configuration(scene.start if start is None else start, "start")
     q1 = _validate.configuration(scene.goal if goal is None else goal, "goal")
-    b, r = scene.robot.b, scene.robot.r
+    b = scene.robot.b
     nodes: dict = {"I": q0, "G": q1}
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
@@ -48,32 +46,18 @@ def plan_reference(scene: Scene, start=None, goal=None, resolution: int = 16, *,
             for c in (1, -1):
                 nodes[Vertex(j, round(float(s), 12), c)] = (float(p[0]), float(p[1]), tau + (0.0 if c == 1 else math.pi))
     keys = list(nodes)
-    pairs, cands = [], []
+    cands = []
     for i, u in enumerate(keys):
         for v in keys[i + 1:]:
             if isinstance(u, Vertex) and isinstance(v, Vertex) and u.obstacle == v.obstacle and u.s == v.s:
                 continue
-            for fp in free_paths(nodes[u], nodes[v], b)[:words]:
-                pairs.append((u, v))
-                cands.append(fp.path)
-    starts, kinds, amounts, owner = [], [], [], []
-    for i, p in enumerate(cands):
-        q = p.junctions
-        for k, seg in enumerate(p.segments):
-            starts.append(q[k])
-            kinds.append(seg.kind)
-            amounts.append(seg.amount)
-            owner.append(i)
-    free = np.ones(len(cands), dtype=bool)
-    if starts and scene.obstacles:
-        res = batch_clearance(np.array(starts), kinds, np.array(amounts), b, scene.obstacles, r, contact=False)
-        free[np.asarray(owner)[~res.free]] = False
+            cands.extend(Candidate(u, v, fp.path, "RS") for fp in free_paths(nodes[u], nodes[v], b)[:words])
+    free = _free_mask(cands, scene)
     graph = nx.Graph()
     graph.add_nodes_from(["I", "G"])
-    from .graph.edges import Candidate
-    for (u, v), p, ok in zip(pairs, cands, free):
+    for c, ok in zip(cands, free):
         if ok:
-            _add(graph, Candidate(u, v, p, "RS"))
+            _add(graph, c)
     vertices = [k for k in keys if isinstance(k, Vertex)]
     for j in range(len(scene.obstacles)):
         for c in boundary_edges(j, scene.grown(j), vertices, b):

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate
-from .base import ConvexShape, unit, unit_perp
+from .base import ConvexShape, unit
 from .pieces import Arc, Curve, Flat
 
 __all__ = ["GrownBoundary", "grow"]

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..boundary_motion import BoundarySegment
-from ..geometry.base import ConvexShape
 from ..geometry.boundary import GrownBoundary
 from ..geometry.disc import Disc
 from ..loose import loose_paths

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from ..geometry.base import ConvexShape, unit, unit_perp
+from ..geometry.base import ConvexShape, unit
 from ..geometry.pieces import Flat
 
 __all__ = ["Tangent", "common_tangents"]
