@@ -58,7 +58,12 @@ class JumpPoint:
 
 @dataclass(frozen=True)
 class Plan:
-    """The result of :func:`plan` (like scipy's OptimizeResult: everything worth inspecting)."""
+    """The result of :func:`plan` (like scipy's OptimizeResult: everything worth inspecting).
+
+    ``status`` "optimal" means the shortest path of the graph that was built; while edge
+    families E3 and the swing arrivals of E5 are missing (module docstring) it can exceed
+    the true optimum.
+    """
 
     status: str                       # "optimal" or "infeasible"
     cost: float
