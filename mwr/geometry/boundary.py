@@ -151,40 +151,36 @@ class GrownBoundary:
         idx = np.clip(np.searchsorted(self._starts, s, side="right") - 1, 0, len(self._pieces) - 1)
         return s, idx
 
-    def normal_at(self, s) -> np.ndarray:
-        """Outward normal angle θ(s) (continuous within a lap, in [n_start, n_start + 2π))."""
+    def _per_piece(self, s, trailing: tuple, evaluate) -> np.ndarray:
+        """Evaluate ``evaluate(piece, ds, s)`` on the arc lengths falling in each piece."""
         s, idx = self._locate(s)
-        out = np.empty(s.shape)
+        out = np.empty(s.shape + trailing)
         for k, p in enumerate(self._pieces):
             m = idx == k
-            if not np.any(m):
-                continue
-            ds = s[m] - p.s0
-            if p.kind == "arc":
-                out[m] = p.n0 + ds / p.radius
-            elif p.kind == "flat":
-                out[m] = p.n0
-            else:
-                out[m] = self._curve_theta(p, s[m])
+            if np.any(m):
+                out[m] = evaluate(p, s[m] - p.s0, s[m])
         return out
+
+    def normal_at(self, s) -> np.ndarray:
+        """Outward normal angle θ(s) (continuous within a lap, in [n_start, n_start + 2π))."""
+        def normal(p, ds, s):
+            if p.kind == "arc":
+                return p.n0 + ds / p.radius
+            if p.kind == "flat":
+                return p.n0
+            return self._curve_theta(p, s)
+        return self._per_piece(s, (), normal)
 
     def point(self, s) -> np.ndarray:
         """Point of ∂P at arc length s, shape (..., 2)."""
-        s, idx = self._locate(s)
-        out = np.empty(s.shape + (2,))
-        for k, p in enumerate(self._pieces):
-            m = idx == k
-            if not np.any(m):
-                continue
-            ds = s[m] - p.s0
+        def point(p, ds, s):
             if p.kind == "arc":
-                out[m] = np.asarray(p.center) + p.radius * unit(p.n0 + ds / p.radius)
-            elif p.kind == "flat":
-                out[m] = np.asarray(p.center) + ds[:, None] * np.asarray(p.direction)
-            else:
-                th = self._curve_theta(p, s[m])
-                out[m] = self.shape.support_point(th) + self.r * unit(th)
-        return out
+                return np.asarray(p.center) + p.radius * unit(p.n0 + ds / p.radius)
+            if p.kind == "flat":
+                return np.asarray(p.center) + ds[:, None] * np.asarray(p.direction)
+            th = self._curve_theta(p, s)
+            return self.shape.support_point(th) + self.r * unit(th)
+        return self._per_piece(s, (2,), point)
 
     def heading(self, s) -> np.ndarray:
         """CCW tangent heading θ(s) + π/2 at arc length s."""
@@ -192,20 +188,14 @@ class GrownBoundary:
 
     def curvature(self, s) -> np.ndarray:
         """Curvature of ∂P at s: 1/(R_O + r) ≤ 1/r; 0 on flats."""
-        s, idx = self._locate(s)
-        out = np.empty(s.shape)
-        for k, p in enumerate(self._pieces):
-            m = idx == k
-            if not np.any(m):
-                continue
+        def curvature(p, ds, s):
             if p.kind == "arc":
-                out[m] = 1.0 / p.radius
-            elif p.kind == "flat":
-                out[m] = 0.0
-            else:
-                th = self._curve_theta(p, s[m])
-                out[m] = 1.0 / (self.shape.support(th) + self.shape.support_dd(th) + self.r)
-        return out
+                return 1.0 / p.radius
+            if p.kind == "flat":
+                return 0.0
+            th = self._curve_theta(p, s)
+            return 1.0 / (self.shape.support(th) + self.shape.support_dd(th) + self.r)
+        return self._per_piece(s, (), curvature)
 
     # --- inverse maps -------------------------------------------------------------------
     def s_at_normal(self, theta) -> np.ndarray:
