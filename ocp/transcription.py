@@ -1,0 +1,307 @@
+"""The uniform-grid transcription of the minimum wheel-rotation problem (MATH.md §1, §7).
+
+States q_k = (x, y, θ) on N+1 nodes t_k = kT/N, controls held constant on each interval
+and split u = p − n with p, n ∈ [0, 1]² so that the cost of MATH.md §1,
+
+    J ≈ Σ_k (p1 + n1 + p2 + n2)_k / 2 · Δt,        Δt = T/N,
+
+is linear (at an optimum p_i n_i = 0, so this is Σ (|u1| + |u2|)/2 Δt exactly for the
+piecewise-constant control). Dynamics by **RK4 multiple shooting**: one classical RK4
+step per interval (:mod:`ocp.dynamics`), with the defect written
+
+    g_k = X_{k+1} − F(X_k, U_k) = 0            (the sign convention of MATH.md §7)
+
+so that λ(t_{k+1}) = +2 μ_k (:mod:`ocp.costates`). Start and goal are fixed (the goal
+heading with the winding of the seed). The final time T is fixed and must be at least
+the seed path's duration at full wheel speed (cost is invariant to reparametrisation;
+a longer T leaves the speed profile non-unique, MATH.md §7).
+
+Obstacles: m(q) ≥ 0 at every node **and at every RK4 half-step** F(X_k, U_k, Δt/2)
+(with nodes only the boundary arc degenerates into alternating steps and the cost comes
+out below the optimum: the trap of MATH.md §7), in the form of :mod:`ocp.shapes_casadi`
+(closed form for discs, one separating angle per constrained point and obstacle
+otherwise).
+
+This is an approximation of the continuous problem, from both sides: switch times sit on
+the grid (cost above the optimum) and the constraint is imposed at 2N+1 points only, so
+a path may cut a boundary arc between them (cost below). :func:`discretisation_bound`
+states an (approximate) bound on the second effect.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from mwr.path import Path
+from mwr.scene import Scene
+
+from . import validate as _v
+from .dynamics import rk4_function
+from .errors import OcpInputError
+from .seed import Seed, seed_from_path
+from .shapes_casadi import initial_angles, point_constraints, scene_supports
+
+__all__ = ["UniformOCP", "OCPResult", "solve_uniform", "discretisation_bound", "DEFAULT_IPOPT"]
+
+DEFAULT_IPOPT = {"tol": 1e-10, "acceptable_tol": 1e-7, "max_iter": 3000, "print_level": 0, "sb": "yes",
+                 "mu_strategy": "adaptive"}
+"""IPOPT options used unless overridden by ``ipopt_options``."""
+
+
+@dataclass
+class OCPResult:
+    """Outcome of one IPOPT solve of the uniform-grid NLP (like scipy's OptimizeResult).
+
+    ``status`` is IPOPT's return status (e.g. "Solve_Succeeded"); ``success`` is True
+    only for a converged solve. Nothing is hidden: a failed solve still carries its
+    last iterate. ``U`` holds the wheel speeds u = p − n per interval; ``mu`` the
+    multipliers of the defects g_k (N, 3); ``X_half`` the RK4 half-step states.
+    """
+
+    status: str
+    success: bool
+    cost: float
+    N: int
+    T: float
+    t: np.ndarray
+    X: np.ndarray
+    U: np.ndarray
+    P: np.ndarray
+    Q: np.ndarray
+    X_half: np.ndarray
+    mu: np.ndarray
+    iterations: int
+    solve_time: float
+    build_time: float
+    seed_label: str
+    problem: "UniformOCP" = field(repr=False)
+
+    @property
+    def dt(self) -> float:
+        return self.T / self.N
+
+    @property
+    def l1_cost(self) -> float:
+        """Σ (|u1| + |u2|)/2 Δt of the returned control (equals ``cost`` when p·n = 0)."""
+        return float(0.5 * np.sum(np.abs(self.U)) * self.dt)
+
+    def discretisation_bound(self) -> float:
+        return discretisation_bound(self, self.problem.scene)
+
+    def __str__(self) -> str:
+        return (f"uniform OCP N={self.N} T={self.T:.4g}: {self.status} cost={self.cost:.10g} "
+                f"iters={self.iterations} solve={self.solve_time:.2f}s")
+
+
+def discretisation_bound(res: OCPResult, scene: Scene) -> float:
+    """Approximate upper bound on how far the grid solution may lie *below* the continuous optimum.
+
+    Two effects (MATH.md §7): (i) between constrained points (nodes and half-steps, at
+    most ℓ/2 apart, ℓ = max_k |v_k| Δt) the path may cut a boundary arc of radius of
+    curvature ≥ r (Proposition 1); a chord of an arc of angle δ = ℓ/(2r) saves rδ³/24, so
+    over the contact length A (the length of the intervals with an end within ℓ of some
+    ∂P_j) the saving is ≤ A (ℓ/2)² / (24 r²); (ii) the RK4 local error
+    for a turn rate ≤ 1/b is of order Δt (Δt/b)⁴/120 per step. Bound = 4·[(i) + T(Δt/b)⁴/120]
+    + 1e-8·J (IPOPT's tolerance). The factor 4 is a safety margin, not derived: this is
+    a stated heuristic, not a proof.
+    """
+    b, r = scene.robot.b, scene.robot.r
+    dt = res.T / res.N
+    v = 0.5 * np.abs(res.U[:, 0] + res.U[:, 1])
+    ell = float(np.max(v)) * dt if len(v) else 0.0
+    J = abs(res.cost)
+    chord = 0.0
+    if scene.obstacles and len(v):
+        m = np.asarray(scene.clearance(res.X[:, :2]), dtype=float)
+        near = np.minimum(m[:-1], m[1:]) <= ell + 1e-9                 # intervals that may touch ∂P
+        contact = float(np.sum(v[near]) * dt)
+        chord = contact * (0.5 * ell) ** 2 / (24.0 * r * r)
+    rk4 = res.T * (dt / b) ** 4 / 120.0
+    return 4.0 * (chord + rk4) + 1e-8 * J
+
+
+class UniformOCP:
+    """The uniform-grid NLP for one scene, start, goal and N, built once and solved from many seeds.
+
+    Parameters
+    ----------
+    scene : mwr.Scene
+    start, goal : (x, y, θ)
+        Fixed end configurations; the goal heading is matched modulo 2π with the winding
+        of each seed.
+    N : int
+        Number of intervals (N + 1 nodes).
+    half_steps : bool
+        Impose the obstacle constraints at the RK4 half-steps too (default True; see
+        the module docstring — False reproduces the trap of MATH.md §7).
+    ipopt_options : dict, optional
+        Merged over :data:`DEFAULT_IPOPT`.
+
+    Raises
+    ------
+    OcpInputError
+        Bad scene, N, or a non-finite start/goal (InvalidConfigurationError).
+    UnsupportedShapeError
+        An obstacle without a CasADi support function.
+    """
+
+    def __init__(self, scene: Scene, start, goal, N: int, *, half_steps: bool = True, ipopt_options=None):
+        t0 = time.perf_counter()
+        self.scene = _v.check_scene(scene)
+        self.start = _v.check_configuration(start, "start")
+        self.goal = _v.check_configuration(goal, "goal")
+        self.N = N = _v.check_N(N)
+        self.half_steps = bool(half_steps)
+        self.ipopt_options = dict(DEFAULT_IPOPT)
+        self.ipopt_options.update(ipopt_options or {})
+        b, r = scene.robot.b, scene.robot.r
+        self.supports = scene_supports(scene)
+        F = rk4_function(b)
+        self.F = F
+        T = ca.SX.sym("T")
+        dt = T / N
+        X = ca.SX.sym("X", 3, N + 1)
+        P = ca.SX.sym("P", 2, N)
+        Q = ca.SX.sym("Q", 2, N)
+        U = P - Q
+        Fm = F.map(N)
+        Xn = Fm(X[:, :-1], U, ca.repmat(dt, 1, N))
+        Xh = Fm(X[:, :-1], U, ca.repmat(0.5 * dt, 1, N))
+        g = [ca.vec(X[:, 1:] - Xn)]
+        lbg, ubg = [np.zeros(3 * N)], [np.zeros(3 * N)]
+        angles = []
+        self._angle_layout = []                 # (obstacle index, "node"/"half", count)
+        for j, (sup, disc) in enumerate(self.supports):
+            for where, pts in (("node", X), ("half", Xh)):
+                if where == "half" and not self.half_steps:
+                    continue
+                n = pts.shape[1]
+                a = None
+                if not disc:
+                    a = ca.SX.sym(f"a{j}{where}", 1, n)
+                    angles.append(ca.vec(a))
+                    self._angle_layout.append((j, where, n))
+                for expr in point_constraints(sup, disc, pts[0, :], pts[1, :], a, r):
+                    g.append(ca.vec(expr))
+                    lbg.append(np.zeros(n))
+                    ubg.append(np.full(n, np.inf))
+        w = ca.vertcat(ca.vec(X), ca.vec(P), ca.vec(Q), *angles)
+        f = ca.sum1(ca.sum2(P + Q)) * 0.5 * dt
+        self.n_x = 3 * (N + 1)
+        self.n_u = 2 * N
+        self.n_angles = sum(int(a.numel()) for a in angles)
+        self.g = ca.vertcat(*g)
+        self.lbg = np.concatenate(lbg)
+        self.ubg = np.concatenate(ubg)
+        opts = {"ipopt": self.ipopt_options, "print_time": False}
+        self.solver = ca.nlpsol("uniform_ocp", "ipopt", {"x": w, "f": f, "g": self.g, "p": T}, opts)
+        self._lbx = np.full(w.numel(), -np.inf)
+        self._ubx = np.full(w.numel(), np.inf)
+        o = self.n_x
+        self._lbx[o:o + 4 * N] = 0.0
+        self._ubx[o:o + 4 * N] = 1.0
+        self.half_function = ca.Function("Xh", [X, P, Q, T], [Xh])
+        self.build_time = time.perf_counter() - t0
+
+    # --- seeds ----------------------------------------------------------------------
+    def _initial(self, seed: Seed) -> np.ndarray:
+        N = self.N
+        if seed.N != N:
+            raise OcpInputError("seed", f"has {seed.N} intervals but the problem has N = {N}")
+        X = np.array(seed.X, dtype=float)
+        if not np.all(np.isfinite(X)) or not np.all(np.isfinite(seed.U)):
+            raise OcpInputError("seed", "has non-finite states or controls")
+        P = np.maximum(seed.U, 0.0)
+        Q = np.maximum(-seed.U, 0.0)
+        parts = [X.T.ravel(order="F"), P.T.ravel(order="F"), Q.T.ravel(order="F")]
+        Xh = np.array(self.half_function(X.T, P.T, Q.T, seed.T)).T
+        for j, where, n in self._angle_layout:
+            pts = X if where == "node" else Xh
+            a = initial_angles(self.scene.obstacles[j], pts[:, :2])
+            parts.append(np.unwrap(a))
+        return np.concatenate(parts)
+
+    def goal_heading(self, seed: Seed) -> float:
+        """The goal heading plus the multiple of 2π closest to the seed's final heading."""
+        g = self.goal[2]
+        return g + 2 * math.pi * round((float(seed.X[-1, 2]) - g) / (2 * math.pi))
+
+    def solve(self, seed: Seed) -> OCPResult:
+        """Solve from ``seed`` (its T is the horizon); IPOPT failures are returned, not raised."""
+        N = self.N
+        T = _v.check_positive(seed.T, "T")
+        x0 = self._initial(seed)
+        lbx, ubx = self._lbx.copy(), self._ubx.copy()
+        start = np.array(self.start)
+        start[2] = seed.X[0, 2] if abs(math.remainder(seed.X[0, 2] - start[2], 2 * math.pi)) < 1e-9 else start[2]
+        end = np.array([self.goal[0], self.goal[1], self.goal_heading(seed)])
+        lbx[0:3] = ubx[0:3] = start
+        lbx[3 * N:3 * N + 3] = ubx[3 * N:3 * N + 3] = end
+        x0[0:3] = start
+        x0[3 * N:3 * N + 3] = end
+        t0 = time.perf_counter()
+        sol = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg, p=T)
+        elapsed = time.perf_counter() - t0
+        stats = self.solver.stats()
+        w = np.array(sol["x"]).ravel()
+        lam = np.array(sol["lam_g"]).ravel()
+        X = w[:self.n_x].reshape(N + 1, 3)
+        o = self.n_x
+        P = w[o:o + 2 * N].reshape(N, 2)
+        Q = w[o + 2 * N:o + 4 * N].reshape(N, 2)
+        Xh = np.array(self.half_function(X.T, P.T, Q.T, T)).T
+        status = str(stats.get("return_status", "unknown"))
+        return OCPResult(status=status, success=bool(stats.get("success", False)), cost=float(sol["f"]), N=N, T=T,
+                         t=np.linspace(0.0, T, N + 1), X=X, U=P - Q, P=P, Q=Q, X_half=Xh,
+                         mu=lam[:3 * N].reshape(N, 3), iterations=int(stats.get("iter_count", -1)),
+                         solve_time=elapsed, build_time=self.build_time, seed_label=seed.label, problem=self)
+
+
+def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = None, time_factor: float = 1.0,
+                  half_steps: bool = True, ipopt_options=None, check_free: bool = True) -> OCPResult:
+    """Uniform-grid OCP from ``path.start`` to ``path``'s end, seeded from ``path`` (MATH.md §7).
+
+    Parameters
+    ----------
+    scene : mwr.Scene
+    path : mwr.Path
+        Seed; must be collision-free in ``scene`` (checked unless ``check_free=False``).
+    N : int
+        Intervals (default 400).
+    T : float, optional
+        Final time, at least ``path.duration``; default ``time_factor · path.duration``.
+    time_factor : float
+        ≥ 1 (default 1: the seed runs at full wheel speed).
+    half_steps, ipopt_options : see :class:`UniformOCP`.
+
+    Returns
+    -------
+    OCPResult
+        With ``status`` and ``success``; an IPOPT failure is reported there, not raised.
+
+    Raises
+    ------
+    OcpInputError
+        A path in collision, T shorter than the path's duration, bad N, a non-finite T.
+    UnsupportedShapeError
+        An obstacle without a CasADi support function.
+    """
+    scene = _v.check_scene(scene)
+    path = _v.check_path(path, scene)
+    if check_free:
+        _v.check_free(path, scene)
+    tf = float(time_factor)
+    if not math.isfinite(tf) or tf < 1.0:
+        raise OcpInputError("time_factor", f"must be finite and ≥ 1, got {time_factor!r}")
+    if T is None:
+        T = tf * path.duration
+    T = _v.check_positive(T, "T")
+    if T < path.duration * (1 - 1e-12):
+        raise OcpInputError("T", f"must be at least the seed path's duration {path.duration:.6g}, got {T:.6g}")
+    problem = UniformOCP(scene, path.start, path.junctions[-1], N, half_steps=half_steps, ipopt_options=ipopt_options)
+    return problem.solve(seed_from_path(path, problem.N, T))
