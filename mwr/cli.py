@@ -1,22 +1,47 @@
-"""The ``mwr`` command: ``mwr demo`` plans an obstacle-free path and draws it.
+"""The ``mwr`` command: plan in a scene, validate and list scenes, make the paper figures, demo.
 
-Exit codes: 0 success; 2 bad input (argument syntax or an :class:`mwr.errors.MwrError`),
-reported as one line ``mwr: error: <message>`` on stderr; 1 when the figure cannot be
-written.
+Subcommands::
+
+    mwr plan SCENE [--start X,Y,T] [--goal X,Y,T] [--plot F.png] [--animate F.gif] [--json F.json] [--check-ocp]
+    mwr validate SCENE
+    mwr scenes
+    mwr figures [--out DIR] [--fast] [--only NAME ...]
+    mwr demo [--start X,Y,T] [--goal X,Y,T] [--b B] [--r R] [--out F.png]
+
+``SCENE`` is a scene JSON file or the name of a shipped scene (``mwr scenes``).
+``plan`` prints a human-readable summary (cost, word, jump points, graph counts,
+timings); ``--json FILE`` (``-`` for stdout) writes the machine-readable plan of
+:func:`plan_document`: segments, a sampled trajectory and the wheel-speed commands.
+
+Exit codes: 0 success; 1 an output cannot be written (or ``mwr figures`` has no
+source checkout to run); 2 bad input (argument syntax or an :class:`mwr.errors.MwrError`,
+e.g. an invalid scene file), reported as one line ``mwr: error: <message>`` on stderr;
+3 no feasible plan (e.g. ``--start`` in collision), reported as one line
+``mwr: infeasible: <reason>``; 4 ``--check-ocp`` could not run (the ``ocp`` package
+or its ``crosscheck`` is missing) or the cross-check reports a disagreement.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import re
 import sys
 from pathlib import Path as FsPath
 
+import numpy as np
+
 from . import __version__
 from .errors import MwrError
 
-__all__ = ["main"]
+__all__ = ["main", "plan_document", "load_scene_arg", "EXIT_OK", "EXIT_OUTPUT", "EXIT_INPUT", "EXIT_INFEASIBLE",
+           "EXIT_OCP"]
+
+EXIT_OK, EXIT_OUTPUT, EXIT_INPUT, EXIT_INFEASIBLE, EXIT_OCP = 0, 1, 2, 3, 4
+JSON_FORMAT = "mwr-plan/1"
+WHEEL_SAMPLE_STEP = 0.005
+"""Time step of the sampled wheel speeds exported for curved smooth boundary pieces."""
 
 DEFAULT_START = (0.0, 0.0, 0.0)
 DEFAULT_GOAL = (2.0, 1.5, 2.5)      # free optimum L+ S+ L+ | R-: straight, swings and a cusp
@@ -76,6 +101,43 @@ def _build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="demo.png", metavar="FILE",
                       help="figure to write; format from the extension (default demo.png)")
     demo.set_defaults(run=_demo)
+
+    plan = sub.add_parser(
+        "plan", help="minimum wheel-rotation path in a scene: summary, figure, animation, JSON",
+        description="Plan with the nonholonomic visibility graph (mwr.plan) and print cost, word, jump points, "
+                    "graph counts and timings. Exit 3 (one line 'mwr: infeasible: ...') when there is no "
+                    "feasible plan, e.g. a start or goal in collision.")
+    plan.add_argument("scene", metavar="SCENE", help="scene JSON file, or the name of a shipped scene (mwr scenes)")
+    plan.add_argument("--start", type=_triple, metavar="X,Y,THETA", help="start (default: the scene's)")
+    plan.add_argument("--goal", type=_triple, metavar="X,Y,THETA", help="goal (default: the scene's)")
+    plan.add_argument("--plot", metavar="FILE", help="figure of scene, graph by family, path and wheel speeds")
+    plan.add_argument("--animate", metavar="FILE.gif", help="GIF of the robot moving along the path (pillow)")
+    plan.add_argument("--frames", type=int, default=60, help="animation frames (default 60)")
+    plan.add_argument("--json", metavar="FILE", help="machine-readable plan ('-' for stdout, then no summary)")
+    plan.add_argument("--samples", type=int, default=400,
+                      help="trajectory samples in the JSON, evenly in time, switch times added (default 400)")
+    plan.add_argument("--check-ocp", action="store_true",
+                      help="cross-check the plan with the optimal-control solver (ocp.crosscheck)")
+    plan.set_defaults(run=_plan)
+
+    validate = sub.add_parser("validate", help="check a scene file against the method's rules",
+                              description="Load and validate a scene (r > b, convex obstacles, grown obstacles "
+                                          "disjoint, start and goal free); one line per rule broken is the error.")
+    validate.add_argument("scene", metavar="SCENE", help="scene JSON file, or the name of a shipped scene")
+    validate.set_defaults(run=_validate_cmd)
+
+    scenes = sub.add_parser("scenes", help="list the shipped scenes",
+                            description="List the shipped scenes (name, obstacles, description); the "
+                                        "deliberately invalid ones (error demos) are listed last.")
+    scenes.set_defaults(run=_scenes)
+
+    figures = sub.add_parser("figures", help="make the paper figures (paper_figures/make_all.py)",
+                             description="Run paper_figures/make_all.py of the source checkout: PNG and PDF of "
+                                         "every figure in paper_figures/out/ (or --out).")
+    figures.add_argument("--out", metavar="DIR", help="output directory (default paper_figures/out)")
+    figures.add_argument("--fast", action="store_true", help="coarser grids and fewer frames (for tests)")
+    figures.add_argument("--only", nargs="+", metavar="NAME", help="make only these figures")
+    figures.set_defaults(run=_figures)
     return parser
 
 
@@ -141,6 +203,378 @@ def _demo(args) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------------------
+# scenes
+def load_scene_arg(text: str):
+    """A scene from a JSON file path or, failing that, a shipped scene name (``mwr.scenes``)."""
+    from . import scenes
+    from .errors import InvalidSceneError
+    from .scene import load_scene
+
+    p = FsPath(text)
+    if p.is_file() or p.suffix.lower() == ".json" or "/" in text or "\\" in text:
+        if not p.exists():
+            raise InvalidSceneError(f"{text}: no such scene file")
+        return load_scene(p)
+    shipped = scenes.names() + scenes.invalid_names()
+    if text in shipped:
+        return scenes.load(text)
+    raise InvalidSceneError(f"{text!r} is neither a scene file nor a shipped scene; shipped: {', '.join(shipped)}")
+
+
+def _first_sentence(text: str, limit: int = 90) -> str:
+    s = " ".join(text.split())
+    m = re.search(r"(?<!Fig)(?<!Eq)\.\s", s)          # "Seed Fig. 3: ..." is one sentence
+    s = s if m is None else s[:m.start() + 1]
+    return s if len(s) <= limit else s[:limit - 1] + "…"
+
+
+def _scenes(args) -> int:
+    from . import scenes
+
+    rows = []
+    for name in scenes.names():
+        sc = scenes.load(name)
+        rows.append((name, f"{len(sc.obstacles)} obstacles", _first_sentence(sc.description)))
+    for name in scenes.invalid_names():
+        desc = json.loads(scenes.path(name).read_text()).get("description", "")
+        rows.append((name, "invalid", _first_sentence(desc)))
+    width = max(len(r[0]) for r in rows)
+    for name, what, desc in rows:
+        print(f"{name:<{width}}  {what:<12}  {desc}")
+    return EXIT_OK
+
+
+def _validate_cmd(args) -> int:
+    scene = load_scene_arg(args.scene)
+    r = scene.robot
+    print(f"ok: {scene.name or args.scene}: {len(scene.obstacles)} obstacles, b = {r.b:g}, r = {r.r:g}; "
+          f"grown obstacles pairwise disjoint"
+          + ("; start and goal free" if scene.start is not None and scene.goal is not None else "")
+          + (f"; {len(scene.queries)} stored queries" if scene.queries else ""))
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------------------
+# plan
+def _check_suffix(option: str, name: str | None, allowed=None) -> None:
+    if name is None or name == "-":
+        return
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = allowed or FigureCanvasBase.get_supported_filetypes()
+    suffix = FsPath(name).suffix.lower().lstrip(".")
+    if suffix not in formats:
+        raise _UsageError(f"argument {option}: {name!r} must end in "
+                          + ", ".join("." + f for f in sorted(formats)))
+
+
+def _summary(plan, scene, start, goal) -> list[str]:
+    r = scene.robot
+    lines = [f"scene:    {scene.name or '(unnamed)'} ({len(scene.obstacles)} obstacles), b = {r.b:g}, r = {r.r:g}",
+             f"start:    {_fmt_q(start)}",
+             f"goal:     {_fmt_q(goal)}",
+             f"status:   {plan.status}",
+             f"cost:     {plan.cost:.10g}",
+             f"duration: {plan.path.duration:.10g}",
+             f"word:     {plan.word or '(empty)'}"]
+    n_b = sum(1 for s in plan.path.segments if s.kind == "B")
+    lines.append(f"segments: {len(plan.path.segments)} ({n_b} along obstacle boundaries)")
+    lines.append(f"jump points: {len(plan.jump_points)}")
+    for jp in sorted(plan.jump_points, key=lambda j: _jump_time(plan.path, j)):
+        lam = "" if jp.lambda3 is None else f", lambda3 = {jp.lambda3:.2g}"
+        phi = "" if jp.phi is None else f", phi = ({jp.phi[0]:.6g}, {jp.phi[1]:.6g})"
+        lines.append(f"  t = {_jump_time(plan.path, jp):.6g}: {'joins' if jp.joins else 'leaves'} dP{jp.obstacle} "
+                     f"at ({jp.point[0]:.6g}, {jp.point[1]:.6g}), heading {jp.heading:.6g}, "
+                     f"tangent error {jp.tangent_error:.2g}{lam}{phi}")
+    fams = []
+    for k, v in sorted(plan.counts.items()):
+        if isinstance(v, (tuple, list)) and len(v) == 2:
+            fams.append(f"{k} {v[1]}/{v[0]}")
+        else:
+            fams.append(f"{k} {v}")
+    lines.append(f"graph:    {plan.graph.number_of_nodes()} nodes, {plan.graph.number_of_edges()} edges; "
+                 f"free/candidates: {', '.join(fams)}")
+    lines.append("timings:  " + ", ".join(f"{k} {v:.3g} s" for k, v in plan.timings.items()))
+    return lines
+
+
+def _jump_time(path, jp) -> float:
+    """Time of the junction of ``path`` nearest to the jump point."""
+    q = path.junctions
+    k = int(np.argmin(np.hypot(q[:, 0] - jp.point[0], q[:, 1] - jp.point[1])))
+    return float(path.switch_times()[k])
+
+
+def _write_text(name: str, text: str) -> None:
+    if name == "-":
+        sys.stdout.write(text)
+    else:
+        FsPath(name).write_text(text)
+
+
+def _plan(args) -> int:
+    from . import plan as run_plan
+    from .errors import InvalidSceneError
+
+    if args.frames < 2:
+        raise _UsageError(f"argument --frames: must be at least 2, got {args.frames}")
+    if args.samples < 2:
+        raise _UsageError(f"argument --samples: must be at least 2, got {args.samples}")
+    _check_suffix("--plot", args.plot)
+    _check_suffix("--animate", args.animate, allowed=("gif",))
+    scene = load_scene_arg(args.scene)
+    start = scene.start if args.start is None else args.start
+    goal = scene.goal if args.goal is None else args.goal
+    for label, q in (("start", start), ("goal", goal)):
+        if q is None:
+            raise _UsageError(f"the scene has no {label}; give --{label} x,y,theta")
+    reason = ""
+    try:                                   # the scene's own message names the obstacle hit
+        scene.with_start_goal(start, goal)
+    except InvalidSceneError as exc:
+        reason = str(exc)
+    if args.check_ocp:
+        crosscheck = _ocp_crosscheck()
+    result = run_plan(scene, start, goal)
+    if result.status != "optimal" or result.path is None:
+        print("mwr: infeasible: " + " ".join((reason or result.reason or result.status).split()), file=sys.stderr)
+        return EXIT_INFEASIBLE
+    quiet = args.json == "-"
+    if not quiet:
+        print("\n".join(_summary(result, scene, start, goal)))
+    code = EXIT_OK
+    try:
+        if args.json is not None:
+            doc = plan_document(result, scene, samples=args.samples, goal=goal)
+            _write_text(args.json, json.dumps(doc, indent=1, allow_nan=False) + "\n")
+            if not quiet:
+                print(f"json:     {args.json}")
+        if args.plot is not None:
+            _save_plan_figure(result, scene, args.plot)
+            if not quiet:
+                print(f"figure:   {args.plot}")
+        if args.animate is not None:
+            _save_animation(result, scene, args.animate, args.frames)
+            if not quiet:
+                print(f"animation: {args.animate}")
+    except OSError as exc:
+        print(f"mwr: error: cannot write {exc.filename or 'output'!r}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_OUTPUT
+    if args.check_ocp:
+        code = _run_crosscheck(crosscheck, result, scene, quiet)
+    return code
+
+
+def _save_plan_figure(result, scene, name: str) -> None:
+    _use_headless_backend()
+    import matplotlib.pyplot as plt
+
+    from .plot import plot_plan
+
+    fig = plot_plan(result, scene)
+    try:
+        fig.savefig(name, dpi=150)
+    finally:
+        plt.close(fig)
+
+
+def _save_animation(result, scene, name: str, frames: int) -> None:
+    _use_headless_backend()
+    import matplotlib.pyplot as plt
+
+    from .plot import animate_path
+
+    anim = animate_path(result.path, scene.robot, scene=scene, frames=frames)
+    try:
+        from matplotlib.animation import PillowWriter
+
+        FsPath(name).parent.exists() or FsPath(name).parent.mkdir()   # raises OSError on a bad parent
+        anim.save(name, writer=PillowWriter(fps=15), dpi=80)
+    finally:
+        plt.close(anim._fig)
+
+
+class _OcpUnavailable(Exception):
+    pass
+
+
+def _ocp_crosscheck():
+    """``ocp.crosscheck`` or a one-line error (exit 4) naming what is missing."""
+    try:
+        import ocp
+    except ImportError as exc:
+        raise _OcpUnavailable(f"--check-ocp needs the ocp package, which cannot be imported ({exc})") from None
+    fn = getattr(ocp, "crosscheck", None)
+    if not callable(fn):
+        raise _OcpUnavailable("--check-ocp needs ocp.crosscheck(plan, scene), which the installed ocp package "
+                              "does not provide yet")
+    return fn
+
+
+def _run_crosscheck(crosscheck, result, scene, quiet: bool) -> int:
+    report = crosscheck(result, scene)
+    agree = None
+    for attr in ("agree", "agrees", "ok", "passed", "success"):
+        if hasattr(report, attr):
+            agree = bool(getattr(report, attr))
+            break
+    text = " ".join(str(report).split())
+    out = sys.stderr if quiet else sys.stdout
+    print(f"ocp:      {text[:400]}", file=out)
+    if agree is False:
+        print("mwr: error: the OCP cross-check disagrees with the plan (see above)", file=sys.stderr)
+        return EXIT_OCP
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------------------
+# JSON export
+def _q(q) -> list[float]:
+    return [float(v) for v in q]
+
+
+def _segment_dict(i: int, seg, q0, q1, t0: float, t1: float, b: float) -> dict:
+    d = {"index": i, "kind": seg.kind, "gear": int(seg.sign), "amount": float(seg.amount), "word": str(seg),
+         "t0": float(t0), "t1": float(t1), "duration": float(t1 - t0), "cost": float(seg.cost(b)),
+         "start": _q(q0), "end": _q(q1)}
+    if seg.kind == "B":
+        d.update({"obstacle": seg.obstacle, "s0": float(seg.s0), "ds": float(seg.ds),
+                  "heading_class": int(seg.heading_class)})
+    else:
+        d["wheels"] = [float(w) for w in seg.wheels]
+    return d
+
+
+def _boundary_breaks(seg) -> list[float]:
+    """Arc lengths where ∂P changes piece (curvature may jump) inside the segment, in travel order."""
+    g = seg.boundary
+    starts = np.asarray(getattr(g, "_starts", np.zeros(0)), dtype=float)
+    lo, hi = sorted((seg.s0, seg.s1))
+    out = []
+    for k in range(int(math.floor(lo / g.length)) - 1, int(math.ceil(hi / g.length)) + 1):
+        for s in starts + k * g.length:
+            if lo + 1e-12 < s < hi - 1e-12:
+                out.append(float(s))
+    return sorted(out, reverse=seg.ds < 0)
+
+
+def _piece_kind(boundary, s: float) -> str:
+    pieces = getattr(boundary, "_pieces", None)
+    if pieces is None:
+        return "curve"
+    _, idx = boundary._locate(s)
+    return pieces[int(idx)].kind
+
+
+def _boundary_wheel_pieces(i: int, seg, q0, t0: float, b: float) -> list[dict]:
+    """Wheel commands along a boundary segment, split where ∂P changes piece.
+
+    On arcs and flats of ∂P the curvature is constant, so the wheel speeds are too (law
+    "constant"); on curved smooth pieces (grown ellipses, superellipses, support-function
+    shapes) they vary with the curvature and are exported sampled (law "sampled": an
+    odd number of evenly spaced samples, ends included, at most WHEEL_SAMPLE_STEP apart).
+    """
+    total = seg.duration(b)
+    marks = [seg.s0] + _boundary_breaks(seg) + [seg.s1]
+    times = [0.0] + [abs(s - seg.s0) + b * float(seg.turning(s)) for s in marks[1:-1]] + [total]
+    out = []
+    for sa, sb, ta, tb in zip(marks[:-1], marks[1:], times[:-1], times[1:]):
+        if tb - ta <= 0:
+            continue
+        kind = _piece_kind(seg.boundary, 0.5 * (sa + sb))
+        base = {"segment": i, "kind": "B", "t0": float(t0 + ta), "t1": float(t0 + tb), "duration": float(tb - ta)}
+        if kind in ("arc", "flat"):
+            u1, u2 = seg.wheels_at(q0, b, np.array([0.5 * (ta + tb) / total]))
+            out.append({**base, "law": "constant", "u1": float(u1[0]), "u2": float(u2[0])})
+        else:
+            m = max(1, int(math.ceil((tb - ta) / (2 * WHEEL_SAMPLE_STEP))))
+            frac = np.linspace(ta, tb, 2 * m + 1) / total
+            u1, u2 = seg.wheels_at(q0, b, frac)
+            out.append({**base, "law": "sampled", "t": [float(t0 + f * total) for f in frac],
+                        "u1": [float(v) for v in np.broadcast_to(u1, frac.shape)],
+                        "u2": [float(v) for v in np.broadcast_to(u2, frac.shape)]})
+    return out
+
+
+def plan_document(plan, scene, *, samples: int = 400, goal=None) -> dict:
+    """The machine-readable form of a feasible :class:`mwr.Plan` (what ``mwr plan --json`` writes).
+
+    Keys: ``format``, ``scene``, ``robot``, ``start``, ``goal``, ``status``, ``cost``,
+    ``duration``, ``word``, ``conventions``; ``segments`` (kind, gear, amount, times,
+    cost, start and end configurations; boundary pieces with obstacle, s0, ds, heading
+    class); ``wheel_speeds``, a list of time pieces covering [0, duration] in order, each
+    ``{"law": "constant", "u1", "u2"}`` or ``{"law": "sampled", "t", "u1", "u2"}`` (see
+    :func:`_boundary_wheel_pieces`); ``trajectory`` (t, x, y, theta at ``samples``
+    evenly spaced times plus every switch time; heading unwrapped); ``jump_points``,
+    ``counts`` and ``timings`` of the plan. ``goal`` is the requested goal (default:
+    the path's end, heading wrapped).
+    """
+    path = plan.path
+    b = path.b
+    ts = path.switch_times()
+    q = path.junctions
+    segments, wheels = [], []
+    for i, seg in enumerate(path.segments):
+        segments.append(_segment_dict(i, seg, q[i], q[i + 1], ts[i], ts[i + 1], b))
+        if ts[i + 1] <= ts[i]:
+            continue
+        if seg.kind == "B":
+            wheels.extend(_boundary_wheel_pieces(i, seg, tuple(q[i]), float(ts[i]), b))
+        else:
+            u1, u2 = seg.wheels
+            wheels.append({"segment": i, "kind": seg.kind, "t0": float(ts[i]), "t1": float(ts[i + 1]),
+                           "duration": float(ts[i + 1] - ts[i]), "law": "constant", "u1": float(u1),
+                           "u2": float(u2)})
+    t = np.union1d(np.linspace(0.0, path.duration, samples), ts)
+    states = path.state_at(t)
+    jps = [{"obstacle": jp.obstacle, "s": jp.s, "point": list(jp.point), "heading": jp.heading,
+            "joins": jp.joins, "tangent_error": jp.tangent_error, "lambda3": jp.lambda3,
+            "phi": None if jp.phi is None else list(jp.phi)} for jp in plan.jump_points]
+    counts = {k: (list(v) if isinstance(v, tuple) else v) for k, v in plan.counts.items()}
+    return {
+        "format": JSON_FORMAT,
+        "scene": scene.name,
+        "robot": {"b": scene.robot.b, "r": scene.robot.r},
+        "start": _q(path.start), "goal": _q(path.end if goal is None else goal),
+        "status": plan.status, "cost": float(plan.cost), "duration": float(path.duration), "word": path.word,
+        "conventions": {
+            "u1": "left wheel speed", "u2": "right wheel speed", "time": "time at full wheel speed",
+            "kinematics": "dx/dt = (u1+u2)/2 cos(theta), dy/dt = (u1+u2)/2 sin(theta), "
+                          "dtheta/dt = (u2-u1)/(2b)",
+            "cost": "integral of (|u1|+|u2|)/2 dt", "theta": "radians, unwrapped along the path",
+            "wheel_speeds": "pieces in time order; 'constant' holds u1, u2 over [t0, t1]; 'sampled' (curved "
+                            "smooth obstacle boundaries, where the speeds vary with the curvature) lists "
+                            "samples at the times t, an odd number evenly spaced, ends included",
+        },
+        "segments": segments,
+        "wheel_speeds": wheels,
+        "trajectory": {"t": [float(v) for v in t], "x": [float(v) for v in states[:, 0]],
+                       "y": [float(v) for v in states[:, 1]], "theta": [float(v) for v in states[:, 2]]},
+        "jump_points": jps,
+        "counts": counts,
+        "timings": {k: float(v) for k, v in plan.timings.items()},
+    }
+
+
+# --------------------------------------------------------------------------------------
+# figures
+def _figures(args) -> int:
+    import importlib.util
+
+    script = FsPath(__file__).resolve().parents[1] / "paper_figures" / "make_all.py"
+    if not script.is_file():
+        print(f"mwr: error: mwr figures needs a source checkout with paper_figures/make_all.py (not found at "
+              f"{script})", file=sys.stderr)
+        return EXIT_OUTPUT
+    spec = importlib.util.spec_from_file_location("_mwr_make_all", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    argv = (["--out", args.out] if args.out else []) + (["--fast"] if args.fast else []) \
+        + (["--only", *args.only] if args.only else [])
+    return int(module.main(argv))
+
+
 def main(argv=None) -> int:
     """Run the ``mwr`` command with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     argv = _glue_negative_triples(list(sys.argv[1:] if argv is None else argv))
@@ -155,4 +589,7 @@ def main(argv=None) -> int:
         return 2
     except MwrError as exc:
         print("mwr: error: " + " ".join(str(exc).split()), file=sys.stderr)
-        return 2
+        return EXIT_INPUT
+    except _OcpUnavailable as exc:
+        print("mwr: error: " + " ".join(str(exc).split()), file=sys.stderr)
+        return EXIT_OCP

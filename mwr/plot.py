@@ -632,9 +632,9 @@ def plot_plan(plan, scene, filename=None, *, graph=True, n_robots=6):
     else:
         ax.set_title(f"{scene.name or 'scene'}: {plan.status} — {plan.reason}", fontsize="medium")
     x0, y0, x1, y1 = scene.bounds
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
     fig.legend(handles=handles, loc="outside right upper", fontsize="small", frameon=False)
     if filename is not None:
         fig.savefig(filename, dpi=150)
@@ -665,6 +665,7 @@ def animate_path(path, robot, *, scene=None, filename=None, frames=60, fps=15, d
     draw_path(ax, path, robot=None, legend=False)
     if scene is not None:
         x0, y0, x1, y1 = scene.bounds
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlim(x0, x1)
         ax.set_ylim(y0, y1)
     times = np.linspace(0.0, path.duration, frames)
@@ -679,6 +680,8 @@ def animate_path(path, robot, *, scene=None, filename=None, frames=60, fps=15, d
         drawn.clear()
         before = set(ax.patches) | set(ax.lines)
         draw_robot(ax, states[k], robot, color="#d62728", lw=1.6, zorder=8)
+        if scene is not None:
+            ax.set_aspect("equal", adjustable="box")        # keep the scene's limits fixed
         drawn.extend(a for a in list(ax.patches) + list(ax.lines) if a not in before)
         if trail:
             sofar = path.state_at(np.linspace(0.0, times[k], max(2, 4 * k + 2)))[:, :2]
