@@ -80,6 +80,9 @@ class OCPResult:
     build_time: float
     seed_label: str
     problem: "UniformOCP" = field(repr=False)
+    rounds: int = 1
+    n_constraints: int = 0
+    verified: bool = True
 
     @property
     def dt(self) -> float:
@@ -126,7 +129,15 @@ def discretisation_bound(res: OCPResult, scene: Scene) -> float:
 
 
 class UniformOCP:
-    """The uniform-grid NLP for one scene, start, goal and N, built once and solved from many seeds.
+    """The uniform-grid NLP for one scene, start, goal and N, solved from any number of seeds.
+
+    Obstacle constraints are *pruned* per seed and then *verified*: for obstacle j the
+    points (nodes, half-steps) whose seed neighbourhood (±``window`` intervals) comes
+    within ``margin`` of ∂P_j are constrained; after the solve every node and half-step
+    is checked against every obstacle, violated ones are added, and the NLP is solved
+    again from the last iterate (at most ``max_rounds`` times). So the returned iterate
+    satisfies m ≥ 0 at all 2N+1 points for all obstacles (``verified``), exactly as
+    the unpruned NLP would require; pruning only makes the NLP smaller.
 
     Parameters
     ----------
@@ -141,6 +152,10 @@ class UniformOCP:
         the module docstring — False reproduces the trap of MATH.md §7).
     ipopt_options : dict, optional
         Merged over :data:`DEFAULT_IPOPT`.
+    margin : float, optional
+        Pruning distance (default 2r); ``math.inf`` keeps every constraint.
+    window : int, optional
+        Pruning window in intervals (default max(2, N // 50)).
 
     Raises
     ------
@@ -150,7 +165,8 @@ class UniformOCP:
         An obstacle without a CasADi support function.
     """
 
-    def __init__(self, scene: Scene, start, goal, N: int, *, half_steps: bool = True, ipopt_options=None):
+    def __init__(self, scene: Scene, start, goal, N: int, *, half_steps: bool = True, ipopt_options=None,
+                 margin: float | None = None, window: int | None = None, max_rounds: int = 4):
         t0 = time.perf_counter()
         self.scene = _v.check_scene(scene)
         self.start = _v.check_configuration(start, "start")
@@ -159,111 +175,202 @@ class UniformOCP:
         self.half_steps = bool(half_steps)
         self.ipopt_options = dict(DEFAULT_IPOPT)
         self.ipopt_options.update(ipopt_options or {})
-        b, r = scene.robot.b, scene.robot.r
+        self.margin = 2.0 * scene.robot.r if margin is None else float(margin)
+        self.window = max(2, N // 50) if window is None else int(window)
+        self.max_rounds = int(max_rounds)
         self.supports = scene_supports(scene)
-        F = rk4_function(b)
-        self.F = F
+        self.F = rk4_function(scene.robot.b)
+        T = ca.SX.sym("T")
+        X = ca.SX.sym("X", 3, N + 1)
+        P = ca.SX.sym("P", 2, N)
+        Q = ca.SX.sym("Q", 2, N)
+        Fm = self.F.map(N)
+        Xh = Fm(X[:, :-1], P - Q, ca.repmat(0.5 * T / N, 1, N))
+        self.half_function = ca.Function("Xh", [X, P, Q, T], [Xh])
+        self._cache: dict = {}
+        self.build_time = time.perf_counter() - t0
+
+    # --- NLP for one constraint mask ------------------------------------------------------
+    def _build(self, mask_node: np.ndarray, mask_half: np.ndarray):
+        key = (mask_node.tobytes(), mask_half.tobytes())
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        N = self.N
+        r = self.scene.robot.r
         T = ca.SX.sym("T")
         dt = T / N
         X = ca.SX.sym("X", 3, N + 1)
         P = ca.SX.sym("P", 2, N)
         Q = ca.SX.sym("Q", 2, N)
-        U = P - Q
-        Fm = F.map(N)
-        Xn = Fm(X[:, :-1], U, ca.repmat(dt, 1, N))
-        Xh = Fm(X[:, :-1], U, ca.repmat(0.5 * dt, 1, N))
+        Fm = self.F.map(N)
+        Xn = Fm(X[:, :-1], P - Q, ca.repmat(dt, 1, N))
+        Xh = Fm(X[:, :-1], P - Q, ca.repmat(0.5 * dt, 1, N))
         g = [ca.vec(X[:, 1:] - Xn)]
         lbg, ubg = [np.zeros(3 * N)], [np.zeros(3 * N)]
-        angles = []
-        self._angle_layout = []                 # (obstacle index, "node"/"half", count)
+        angles, layout = [], []
         for j, (sup, disc) in enumerate(self.supports):
-            for where, pts in (("node", X), ("half", Xh)):
-                if where == "half" and not self.half_steps:
+            for where, pts, mask in (("node", X, mask_node[j]), ("half", Xh, mask_half[j])):
+                idx = np.flatnonzero(mask)
+                n = len(idx)
+                if n == 0:
                     continue
-                n = pts.shape[1]
+                sub = ca.horzcat(*[pts[:2, int(i)] for i in idx])
                 a = None
                 if not disc:
                     a = ca.SX.sym(f"a{j}{where}", 1, n)
                     angles.append(ca.vec(a))
-                    self._angle_layout.append((j, where, n))
-                for expr in point_constraints(sup, disc, pts[0, :], pts[1, :], a, r):
+                    layout.append((j, where, idx))
+                for expr in point_constraints(sup, disc, sub[0, :], sub[1, :], a, r):
                     g.append(ca.vec(expr))
                     lbg.append(np.zeros(n))
                     ubg.append(np.full(n, np.inf))
         w = ca.vertcat(ca.vec(X), ca.vec(P), ca.vec(Q), *angles)
         f = ca.sum1(ca.sum2(P + Q)) * 0.5 * dt
-        self.n_x = 3 * (N + 1)
-        self.n_u = 2 * N
-        self.n_angles = sum(int(a.numel()) for a in angles)
-        self.g = ca.vertcat(*g)
-        self.lbg = np.concatenate(lbg)
-        self.ubg = np.concatenate(ubg)
-        opts = {"ipopt": self.ipopt_options, "print_time": False}
-        self.solver = ca.nlpsol("uniform_ocp", "ipopt", {"x": w, "f": f, "g": self.g, "p": T}, opts)
-        self._lbx = np.full(w.numel(), -np.inf)
-        self._ubx = np.full(w.numel(), np.inf)
-        o = self.n_x
-        self._lbx[o:o + 4 * N] = 0.0
-        self._ubx[o:o + 4 * N] = 1.0
-        self.half_function = ca.Function("Xh", [X, P, Q, T], [Xh])
-        self.build_time = time.perf_counter() - t0
+        gg = ca.vertcat(*g)
+        solver = ca.nlpsol("uniform_ocp", "ipopt", {"x": w, "f": f, "g": gg, "p": T},
+                           {"ipopt": self.ipopt_options, "print_time": False})
+        lbx = np.full(w.numel(), -np.inf)
+        ubx = np.full(w.numel(), np.inf)
+        o = 3 * (N + 1)
+        lbx[o:o + 4 * N] = 0.0
+        ubx[o:o + 4 * N] = 1.0
+        built = {"solver": solver, "layout": layout, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg),
+                 "lbx": lbx, "ubx": ubx, "n_constraints": int(gg.numel()) - 3 * N}
+        if len(self._cache) > 8:
+            self._cache.clear()
+        self._cache[key] = built
+        return built
 
-    # --- seeds ----------------------------------------------------------------------
-    def _initial(self, seed: Seed) -> np.ndarray:
-        N = self.N
-        if seed.N != N:
-            raise OcpInputError("seed", f"has {seed.N} intervals but the problem has N = {N}")
-        X = np.array(seed.X, dtype=float)
-        if not np.all(np.isfinite(X)) or not np.all(np.isfinite(seed.U)):
-            raise OcpInputError("seed", "has non-finite states or controls")
-        P = np.maximum(seed.U, 0.0)
-        Q = np.maximum(-seed.U, 0.0)
-        parts = [X.T.ravel(order="F"), P.T.ravel(order="F"), Q.T.ravel(order="F")]
-        Xh = np.array(self.half_function(X.T, P.T, Q.T, seed.T)).T
-        for j, where, n in self._angle_layout:
-            pts = X if where == "node" else Xh
-            a = initial_angles(self.scene.obstacles[j], pts[:, :2])
-            parts.append(np.unwrap(a))
-        return np.concatenate(parts)
+    def _clearances(self, X: np.ndarray, Xh: np.ndarray):
+        """m_j at nodes (n_obs, N+1) and half-steps (n_obs, N), from mwr's exact signed distances."""
+        n = len(self.scene.obstacles)
+        mn = np.array([self.scene.grown(j).signed_distance(X[:, :2]) for j in range(n)]).reshape(n, -1)
+        mh = np.array([self.scene.grown(j).signed_distance(Xh[:, :2]) for j in range(n)]).reshape(n, -1)
+        return mn, mh
 
+    def _initial_mask(self, X: np.ndarray, Xh: np.ndarray):
+        mn, mh = self._clearances(X, Xh)
+        near_n = mn < self.margin
+        near_h = mh < self.margin
+        near = near_n[:, :-1] | near_n[:, 1:] | near_h        # per interval
+        kernel = np.ones(2 * self.window + 1)
+        grow = np.array([np.convolve(row.astype(float), kernel, mode="same") > 0 for row in near]).reshape(near.shape)
+        mask_half = grow.copy()
+        mask_node = np.zeros(mn.shape, dtype=bool)
+        mask_node[:, :-1] |= grow
+        mask_node[:, 1:] |= grow
+        if not self.half_steps:
+            mask_half[:] = False
+        if not np.isfinite(self.margin):
+            mask_node[:] = True
+            mask_half[:] = self.half_steps
+        return mask_node, mask_half
+
+    # --- seeds ----------------------------------------------------------------------------
     def goal_heading(self, seed: Seed) -> float:
         """The goal heading plus the multiple of 2π closest to the seed's final heading."""
         g = self.goal[2]
         return g + 2 * math.pi * round((float(seed.X[-1, 2]) - g) / (2 * math.pi))
 
+    def _x0(self, built, X, P, Q, Xh, angles_from=None):
+        parts = [X.T.ravel(order="F"), P.T.ravel(order="F"), Q.T.ravel(order="F")]
+        for j, where, idx in built["layout"]:
+            pts = (X if where == "node" else Xh)[idx]
+            a = np.unwrap(initial_angles(self.scene.obstacles[j], pts[:, :2]))
+            if angles_from is not None and (j, where) in angles_from:
+                old_idx, old_a = angles_from[(j, where)]
+                pos = {int(i): v for i, v in zip(old_idx, old_a)}
+                a = np.array([pos.get(int(i), v) for i, v in zip(idx, a)])
+            parts.append(a)
+        return np.concatenate(parts)
+
     def solve(self, seed: Seed) -> OCPResult:
         """Solve from ``seed`` (its T is the horizon); IPOPT failures are returned, not raised."""
         N = self.N
+        if not isinstance(seed, Seed):
+            raise OcpInputError("seed", f"must be an ocp.Seed, got {type(seed).__name__}")
+        if seed.N != N:
+            raise OcpInputError("seed", f"has {seed.N} intervals but the problem has N = {N}")
         T = _v.check_positive(seed.T, "T")
-        x0 = self._initial(seed)
-        lbx, ubx = self._lbx.copy(), self._ubx.copy()
+        X = np.array(seed.X, dtype=float)
+        if not np.all(np.isfinite(X)) or not np.all(np.isfinite(seed.U)):
+            raise OcpInputError("seed", "has non-finite states or controls")
+        P = np.maximum(seed.U, 0.0)
+        Q = np.maximum(-seed.U, 0.0)
         start = np.array(self.start)
-        start[2] = seed.X[0, 2] if abs(math.remainder(seed.X[0, 2] - start[2], 2 * math.pi)) < 1e-9 else start[2]
         end = np.array([self.goal[0], self.goal[1], self.goal_heading(seed)])
-        lbx[0:3] = ubx[0:3] = start
-        lbx[3 * N:3 * N + 3] = ubx[3 * N:3 * N + 3] = end
-        x0[0:3] = start
-        x0[3 * N:3 * N + 3] = end
-        t0 = time.perf_counter()
-        sol = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=self.lbg, ubg=self.ubg, p=T)
-        elapsed = time.perf_counter() - t0
-        stats = self.solver.stats()
-        w = np.array(sol["x"]).ravel()
-        lam = np.array(sol["lam_g"]).ravel()
-        X = w[:self.n_x].reshape(N + 1, 3)
-        o = self.n_x
-        P = w[o:o + 2 * N].reshape(N, 2)
-        Q = w[o + 2 * N:o + 4 * N].reshape(N, 2)
+        X[0], X[-1] = start, end
         Xh = np.array(self.half_function(X.T, P.T, Q.T, T)).T
+        n_obs = len(self.scene.obstacles)
+        if n_obs:
+            mask_node, mask_half = self._initial_mask(X, Xh)
+        else:
+            mask_node, mask_half = np.zeros((0, N + 1), bool), np.zeros((0, N), bool)
+        total_time, iters, rounds = 0.0, 0, 0
+        t_build = 0.0
+        angles_from = None
+        while True:
+            rounds += 1
+            tb = time.perf_counter()
+            built = self._build(mask_node, mask_half)
+            t_build += time.perf_counter() - tb
+            x0 = self._x0(built, X, P, Q, Xh, angles_from)
+            lbx, ubx = built["lbx"].copy(), built["ubx"].copy()
+            lbx[0:3] = ubx[0:3] = start
+            lbx[3 * N:3 * N + 3] = ubx[3 * N:3 * N + 3] = end
+            t0 = time.perf_counter()
+            sol = built["solver"](x0=x0, lbx=lbx, ubx=ubx, lbg=built["lbg"], ubg=built["ubg"], p=T)
+            total_time += time.perf_counter() - t0
+            stats = built["solver"].stats()
+            iters += int(stats.get("iter_count", 0))
+            w = np.array(sol["x"]).ravel()
+            lam = np.array(sol["lam_g"]).ravel()
+            X = w[:3 * (N + 1)].reshape(N + 1, 3)
+            o = 3 * (N + 1)
+            P = w[o:o + 2 * N].reshape(N, 2)
+            Q = w[o + 2 * N:o + 4 * N].reshape(N, 2)
+            Xh = np.array(self.half_function(X.T, P.T, Q.T, T)).T
+            k = o + 4 * N
+            angles_from = {}
+            for j, where, idx in built["layout"]:
+                angles_from[(j, where)] = (idx, w[k:k + len(idx)])
+                k += len(idx)
+            if not n_obs:
+                verified = True
+                break
+            mn, mh = self._clearances(X, Xh)
+            tol = 1e-7
+            add_n = (mn < tol) & ~mask_node
+            add_h = ((mh < tol) & ~mask_half) if self.half_steps else np.zeros_like(mask_half)
+            verified = not (add_n.any() or add_h.any())
+            if verified or rounds >= self.max_rounds:
+                break
+            # add the violated points with their neighbourhoods and re-solve from this iterate
+            for arr, add in ((mask_node, add_n), (mask_half, add_h)):
+                rows, cols = np.nonzero(add)
+                for jj, c in zip(rows, cols):
+                    arr[jj, max(0, c - self.window):c + self.window + 1] = True
+            if self.half_steps:
+                mask_node[:, :-1] |= mask_half
+                mask_node[:, 1:] |= mask_half
         status = str(stats.get("return_status", "unknown"))
-        return OCPResult(status=status, success=bool(stats.get("success", False)), cost=float(sol["f"]), N=N, T=T,
-                         t=np.linspace(0.0, T, N + 1), X=X, U=P - Q, P=P, Q=Q, X_half=Xh,
-                         mu=lam[:3 * N].reshape(N, 3), iterations=int(stats.get("iter_count", -1)),
-                         solve_time=elapsed, build_time=self.build_time, seed_label=seed.label, problem=self)
+        success = bool(stats.get("success", False)) and verified
+        if not verified:
+            status += " (unverified: constraint violations at pruned points after max_rounds)"
+        res = OCPResult(status=status, success=success, cost=float(sol["f"]), N=N, T=T,
+                        t=np.linspace(0.0, T, N + 1), X=X, U=P - Q, P=P, Q=Q, X_half=Xh,
+                        mu=lam[:3 * N].reshape(N, 3), iterations=iters, solve_time=total_time,
+                        build_time=self.build_time + t_build, seed_label=seed.label, problem=self)
+        res.rounds = rounds
+        res.n_constraints = built["n_constraints"]
+        res.verified = verified
+        return res
 
 
 def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = None, time_factor: float = 1.0,
-                  half_steps: bool = True, ipopt_options=None, check_free: bool = True) -> OCPResult:
+                  half_steps: bool = True, ipopt_options=None, check_free: bool = True,
+                  margin: float | None = None) -> OCPResult:
     """Uniform-grid OCP from ``path.start`` to ``path``'s end, seeded from ``path`` (MATH.md §7).
 
     Parameters
@@ -277,7 +384,7 @@ def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = N
         Final time, at least ``path.duration``; default ``time_factor · path.duration``.
     time_factor : float
         ≥ 1 (default 1: the seed runs at full wheel speed).
-    half_steps, ipopt_options : see :class:`UniformOCP`.
+    half_steps, ipopt_options, margin : see :class:`UniformOCP`.
 
     Returns
     -------
@@ -303,5 +410,6 @@ def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = N
     T = _v.check_positive(T, "T")
     if T < path.duration * (1 - 1e-12):
         raise OcpInputError("T", f"must be at least the seed path's duration {path.duration:.6g}, got {T:.6g}")
-    problem = UniformOCP(scene, path.start, path.junctions[-1], N, half_steps=half_steps, ipopt_options=ipopt_options)
+    problem = UniformOCP(scene, path.start, path.junctions[-1], N, half_steps=half_steps, ipopt_options=ipopt_options,
+                         margin=margin)
     return problem.solve(seed_from_path(path, problem.N, T))
