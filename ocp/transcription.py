@@ -368,7 +368,7 @@ class UniformOCP:
         return res
 
 
-def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = None, time_factor: float = 1.0,
+def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = None, time_factor: float = 1.25,
                   half_steps: bool = True, ipopt_options=None, check_free: bool = True,
                   margin: float | None = None) -> OCPResult:
     """Uniform-grid OCP from ``path.start`` to ``path``'s end, seeded from ``path`` (MATH.md §7).
@@ -383,7 +383,10 @@ def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = N
     T : float, optional
         Final time, at least ``path.duration``; default ``time_factor · path.duration``.
     time_factor : float
-        ≥ 1 (default 1: the seed runs at full wheel speed).
+        ≥ 1 (default 1.25). With T equal to the seed's duration the horizon binds (the seed
+        runs at full wheel speed) and the multipliers carry a time price: φ then leaves
+        [−1, 1]. A slack T leaves the cost unchanged (reparametrisation) and gives the
+        costates of MATH.md §3.
     half_steps, ipopt_options, margin : see :class:`UniformOCP`.
 
     Returns
