@@ -18,7 +18,8 @@ source checkout to run); 2 bad input (argument syntax or an :class:`mwr.errors.M
 e.g. an invalid scene file), reported as one line ``mwr: error: <message>`` on stderr;
 3 no feasible plan (e.g. ``--start`` in collision), reported as one line
 ``mwr: infeasible: <reason>``; 4 ``--check-ocp`` could not run (the ``ocp`` package
-or its ``crosscheck`` is missing) or the cross-check reports a disagreement.
+or its ``crosscheck`` is missing) or an OCP found a path cheaper than the plan beyond
+its discretisation bound (the planner missed something).
 """
 
 from __future__ import annotations
@@ -412,18 +413,32 @@ def _ocp_crosscheck():
     return fn
 
 
+def _ocp_found_cheaper(report) -> bool:
+    """Whether an OCP of the cross-check found a path cheaper than the plan beyond its own error bound.
+
+    Reads ``ocp.CrossCheck``: relative gaps (ocp − graph)/graph of the uniform grids,
+    each with its discretisation bound, and of the phase-structured OCP (switch times
+    exact, so only a rounding-level gap is allowed).
+    """
+    for attr in ("agree", "agrees", "ok", "passed"):
+        if isinstance(getattr(report, attr, None), bool):
+            return not getattr(report, attr)
+    graph_cost = float(getattr(report, "graph_cost", float("nan")))
+    for u in (getattr(report, "uniform", None) or {}).values():
+        if u.get("success") and graph_cost > 0 and u["gap"] < -u.get("bound", 0.0) / graph_cost - 1e-9:
+            return True
+    phase = getattr(report, "phase", None)
+    return bool(phase and phase.get("success") and phase["gap"] < -1e-6)
+
+
 def _run_crosscheck(crosscheck, result, scene, quiet: bool) -> int:
     report = crosscheck(result, scene)
-    agree = None
-    for attr in ("agree", "agrees", "ok", "passed", "success"):
-        if hasattr(report, attr):
-            agree = bool(getattr(report, attr))
-            break
-    text = " ".join(str(report).split())
+    text = report.table() if callable(getattr(report, "table", None)) else " ".join(str(report).split())
     out = sys.stderr if quiet else sys.stdout
-    print(f"ocp:      {text[:400]}", file=out)
-    if agree is False:
-        print("mwr: error: the OCP cross-check disagrees with the plan (see above)", file=sys.stderr)
+    print("ocp:      " + text.replace("\n", "\n          "), file=out)
+    if _ocp_found_cheaper(report):
+        print("mwr: error: the OCP cross-check found a path cheaper than the plan (see the table above)",
+              file=sys.stderr)
         return EXIT_OCP
     return EXIT_OK
 

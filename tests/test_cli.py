@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -196,3 +197,249 @@ def test_draw_wheel_speeds_matches_path():
         np.testing.assert_allclose(u2, [s.wheels[1] for s in path.segments])
     finally:
         plt.close(fig)
+
+
+# --- plan, validate, scenes, figures ---------------------------------------------------
+def _one_line_error(stderr: str, prefix: str = "mwr: error:") -> str:
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1, stderr
+    assert lines[0].startswith(prefix), stderr
+    assert "Traceback" not in stderr
+    return lines[0]
+
+
+def _summary_value(stdout: str, key: str) -> str:
+    m = re.search(rf"^{key}:\s+(.+)$", stdout, re.M)
+    assert m is not None, stdout
+    return m.group(1).strip()
+
+
+def test_plan_summary_matches_the_library(capsys):
+    assert cli.main(["plan", "single_disc"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    expected = mwr.plan(mwr.scenes.load("single_disc"))
+    assert float(_summary_value(out, "cost")) == pytest.approx(expected.cost, rel=1e-9)
+    assert _summary_value(out, "word") == expected.word
+    assert _summary_value(out, "status") == expected.status
+    assert int(_summary_value(out, "jump points")) == len(expected.jump_points)
+    assert "timings:" in out and "graph:" in out
+
+
+def test_plan_accepts_a_scene_file_and_start_goal(tmp_path, capsys):
+    scene = mwr.scenes.load("two_discs")
+    f = tmp_path / "s.json"
+    scene.to_json(f)
+    start, goal = (scene.start[0], scene.start[1] + 0.3, 0.2), (scene.goal[0], scene.goal[1], -0.4)
+    argv = ["plan", str(f), "--start", ",".join(map(str, start)), "--goal", ",".join(map(str, goal))]
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    expected = mwr.plan(scene, start, goal)
+    assert float(_summary_value(out, "cost")) == pytest.approx(expected.cost, rel=1e-9)
+
+
+def _exact_constant_step(q, u1, u2, duration, b):
+    """Closed-form solution of ẋ = v cosθ, ẏ = v sinθ, θ̇ = ω with constant wheels (v = (u1+u2)/2, ω = (u2−u1)/(2b))."""
+    x, y, th = q
+    v, w = 0.5 * (u1 + u2), (u2 - u1) / (2.0 * b)
+    if abs(w) < 1e-14:
+        return x + v * duration * math.cos(th), y + v * duration * math.sin(th), th
+    th1 = th + w * duration
+    return x + v / w * (math.sin(th1) - math.sin(th)), y - v / w * (math.cos(th1) - math.cos(th)), th1
+
+
+def _rk4_sampled(q, t, u1, u2, b):
+    """RK4 with steps of two sample spacings, the wheel speeds taken at the samples (t, t + h/2, t + h)."""
+    def f(s, a, c):
+        v = 0.5 * (a + c)
+        return np.array([v * math.cos(s[2]), v * math.sin(s[2]), (c - a) / (2.0 * b)])
+
+    q = np.array(q, dtype=float)
+    assert len(t) % 2 == 1 and np.allclose(np.diff(t), t[1] - t[0], rtol=1e-9, atol=1e-12)
+    for k in range(0, len(t) - 1, 2):
+        h = t[k + 2] - t[k]
+        k1 = f(q, u1[k], u2[k])
+        k2 = f(q + 0.5 * h * k1, u1[k + 1], u2[k + 1])
+        k3 = f(q + 0.5 * h * k2, u1[k + 1], u2[k + 1])
+        k4 = f(q + h * k3, u1[k + 2], u2[k + 2])
+        q = q + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return tuple(q)
+
+
+def _reintegrate(doc):
+    """States at the end of every wheel-speed piece, integrated from the exported commands only."""
+    b = doc["robot"]["b"]
+    q = tuple(doc["start"])
+    states = [(0.0, q)]
+    for piece in doc["wheel_speeds"]:
+        if piece["law"] == "constant":
+            q = _exact_constant_step(q, piece["u1"], piece["u2"], piece["duration"], b)
+        else:
+            assert piece["law"] == "sampled"
+            q = _rk4_sampled(q, piece["t"], piece["u1"], piece["u2"], b)
+        states.append((piece["t1"], q))
+    return states
+
+
+@pytest.mark.parametrize("scene_name", ["fig3_bitangents", "mixed_shapes"])
+def test_json_wheel_speeds_reintegrate_to_the_goal(tmp_path, capsys, scene_name):
+    out = tmp_path / "plan.json"
+    assert cli.main(["plan", scene_name, "--json", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    scene = mwr.scenes.load(scene_name)
+    b = scene.robot.b
+    assert doc["robot"]["b"] == b
+    # the pieces tile [0, duration] in order
+    t0 = [p["t0"] for p in doc["wheel_speeds"]]
+    t1 = [p["t1"] for p in doc["wheel_speeds"]]
+    assert t0[0] == 0.0 and t1[-1] == pytest.approx(doc["duration"], abs=1e-12)
+    np.testing.assert_allclose(t0[1:], t1[:-1], atol=1e-12)
+    for p in doc["wheel_speeds"]:
+        speeds = np.abs(np.r_[p["u1"], p["u2"]]).reshape(2, -1)
+        assert np.all(speeds <= 1 + 1e-12) and np.all(speeds.max(axis=0) >= 1 - 1e-9)   # full wheel speed
+    states = _reintegrate(doc)
+    end = states[-1][1]
+    goal = doc["goal"]
+    assert goal == pytest.approx(list(scene.goal))
+    err = max(abs(end[0] - goal[0]), abs(end[1] - goal[1]), abs(math.remainder(end[2] - goal[2], 2 * math.pi)))
+    assert err < 1e-6
+    # and it passes through the exported trajectory samples at the piece ends
+    tr = doc["trajectory"]
+    traj = np.column_stack([tr["x"], tr["y"], tr["theta"]])
+    for t, q in states:
+        k = int(np.argmin(np.abs(np.asarray(tr["t"]) - t)))
+        if abs(tr["t"][k] - t) < 1e-12:
+            np.testing.assert_allclose(q, traj[k], atol=1e-6)
+    # cost of the commands: ∫ (|u1|+|u2|)/2 dt, piece by piece (Simpson on sampled pieces)
+    cost = 0.0
+    for p in doc["wheel_speeds"]:
+        if p["law"] == "constant":
+            cost += 0.5 * (abs(p["u1"]) + abs(p["u2"])) * p["duration"]
+        else:
+            from scipy.integrate import simpson
+            cost += simpson(0.5 * (np.abs(p["u1"]) + np.abs(p["u2"])), x=p["t"])
+    assert cost == pytest.approx(doc["cost"], rel=1e-6)
+    assert capsys.readouterr().err == ""
+
+
+def test_json_to_stdout_and_segments(capsys):
+    assert cli.main(["plan", "single_disc", "--json", "-"]) == 0
+    out, err = capsys.readouterr()
+    doc = json.loads(out)                   # nothing but the document on stdout
+    expected = mwr.plan(mwr.scenes.load("single_disc"))
+    assert doc["cost"] == pytest.approx(expected.cost, rel=1e-12)
+    assert [s["kind"] for s in doc["segments"]] == [s.kind for s in expected.path.segments]
+    assert sum(s["cost"] for s in doc["segments"]) == pytest.approx(expected.cost, rel=1e-12)
+    for a, z in zip(doc["segments"], doc["segments"][1:]):
+        np.testing.assert_allclose(a["end"], z["start"], atol=1e-9)
+    assert len(doc["jump_points"]) == len(expected.jump_points)
+
+
+def test_plan_plot_and_animation(tmp_path, capsys):
+    png, gif = tmp_path / "p.png", tmp_path / "a.gif"
+    assert cli.main(["plan", "single_disc", "--plot", str(png), "--animate", str(gif), "--frames", "6"]) == 0
+    _check_png(png)
+    from PIL import Image
+
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames == 6
+    assert capsys.readouterr().err == ""
+
+
+def test_start_in_collision_is_one_line_and_exit_3(tmp_path, capsys):
+    scene = mwr.scenes.load("single_disc")
+    centre = scene.obstacles[0].bounding_box()
+    x, y = 0.5 * (centre[0] + centre[2]), 0.5 * (centre[1] + centre[3])
+    assert cli.main(["plan", "single_disc", "--start", f"{x},{y},0", "--json", str(tmp_path / "x.json")]) == \
+        cli.EXIT_INFEASIBLE
+    out, err = capsys.readouterr()
+    line = _one_line_error(err, "mwr: infeasible:")
+    assert "start" in line and "collision" in line
+    assert out == ""
+    assert not (tmp_path / "x.json").exists()
+    assert mwr.plan(scene, (x, y, 0.0)).status == "infeasible"      # the planner agrees
+
+
+@pytest.mark.parametrize("content, words", [
+    ('{"robot": {"b": 0.5, "r": 0.6}, "obstacles": [{"type": "blob"}]}', "unknown type"),
+    ('{"robot": {"b": 0.5, "r": 0.6}, "obstacles": [', "json"),
+    ('{"robot": {"b": 0.7, "r": 0.6}}', "r"),
+])
+@pytest.mark.parametrize("command", ["plan", "validate"])
+def test_bad_scene_file_is_one_line_and_exit_2(tmp_path, capsys, content, words, command):
+    f = tmp_path / "bad.json"
+    f.write_text(content)
+    assert cli.main([command, str(f)]) == cli.EXIT_INPUT
+    out, err = capsys.readouterr()
+    line = _one_line_error(err)
+    assert str(f) in line and words.lower() in line.lower()
+    assert out == ""
+
+
+@pytest.mark.parametrize("argv", [["plan", "no_such_scene"], ["plan", "missing.json"], ["validate", "nope/x.json"],
+                                  ["plan", "single_disc", "--animate", "a.png"],
+                                  ["plan", "single_disc", "--plot", "a.unknownformat"],
+                                  ["plan", "single_disc", "--frames", "1"], ["plan", "single_disc", "--goal", "1,2"]])
+def test_plan_bad_arguments(capsys, argv):
+    assert cli.main(argv) == cli.EXIT_INPUT
+    _one_line_error(capsys.readouterr().err)
+
+
+def test_validate_shipped_and_invalid_scenes(capsys):
+    for name in mwr.scenes.names():
+        assert cli.main(["validate", name]) == 0
+        out = capsys.readouterr().out
+        assert out.startswith("ok:") and f"{len(mwr.scenes.load(name).obstacles)} obstacles" in out
+    for name in mwr.scenes.invalid_names():
+        assert cli.main(["validate", name]) == cli.EXIT_INPUT
+        line = _one_line_error(capsys.readouterr().err)
+        with pytest.raises(mwr.MwrError) as exc:
+            mwr.scenes.load(name)
+        assert " ".join(str(exc.value).split()) in line
+
+
+def test_scenes_lists_every_shipped_scene(capsys):
+    assert cli.main(["scenes"]) == 0
+    out = capsys.readouterr().out
+    listed = [line.split()[0] for line in out.strip().splitlines()]
+    assert listed == mwr.scenes.names() + mwr.scenes.invalid_names()
+    for name in mwr.scenes.names():
+        n = len(mwr.scenes.load(name).obstacles)
+        assert re.search(rf"^{name}\s+{n} obstacles", out, re.M)
+
+
+def _ocp_crosscheck_available() -> bool:
+    try:
+        import ocp
+    except ImportError:
+        return False
+    return callable(getattr(ocp, "crosscheck", None))
+
+
+def test_check_ocp(capsys):
+    code = cli.main(["plan", "single_disc", "--check-ocp"])
+    out, err = capsys.readouterr()
+    if not _ocp_crosscheck_available():
+        assert code == cli.EXIT_OCP
+        assert "ocp" in _one_line_error(err)
+        assert out == ""
+        return
+    # single_disc's optimum is the tangent construction of MATH.md §7 (OCP-confirmed there):
+    # the cross-check must not find anything cheaper
+    assert code == cli.EXIT_OK, err
+    assert "ocp:" in out and float(_summary_value(out, "cost")) > 0
+
+
+def test_figures_command_writes_the_named_figures(tmp_path, capsys):
+    assert cli.main(["figures", "--fast", "--out", str(tmp_path), "--only", "fig1_robot", "fig4_equal_angle"]) == 0
+    for name in ("fig1_robot", "fig4_equal_angle"):
+        _check_png(tmp_path / f"{name}.png")
+        assert (tmp_path / f"{name}.pdf").read_bytes()[:4] == b"%PDF"
+
+
+def test_python_dash_m_mwr_plan(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "mwr", "plan", "two_discs", "--json", str(tmp_path / "p.json")],
+                         capture_output=True, text=True, env=_subprocess_env(), timeout=300)
+    assert res.returncode == 0, res.stderr
+    doc = json.loads((tmp_path / "p.json").read_text())
+    assert float(_summary_value(res.stdout, "cost")) == pytest.approx(doc["cost"], rel=1e-9)
