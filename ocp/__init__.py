@@ -1,5 +1,33 @@
-"""ocp — the numerical counterpart of mwr (issue 5, not started).
+"""ocp — the numerical counterpart of mwr (issue 5): CasADi/IPOPT cross-checks of the exact planner.
 
-CasADi transcriptions seeded from :class:`mwr.Path` objects, costates from the defect
-multipliers, and the PMP report of MATH.md §7. It imports mwr; mwr never imports it.
+* :mod:`ocp.transcription` — uniform grid, RK4 multiple shooting, u = p − n (linear L1
+  cost), obstacle constraints at nodes and RK4 half-steps (MATH.md §7): ``solve_uniform``,
+  ``UniformOCP`` (build once, solve from many seeds).
+* :mod:`ocp.phase` — one phase per segment of a Path, exact closed-form flows, free
+  durations, boundary pieces by entry/exit on ∂P: ``solve_phase``.
+* :mod:`ocp.shapes_casadi` — support functions of every mwr shape in CasADi and the
+  separating-direction constraint n·p − h(n) ≥ r.
+* :mod:`ocp.seed` — initial guesses from any Path, interpolation, perturbations.
+* :mod:`ocp.costates` — λ(t) = 2μ from the defect multipliers, φ1, φ2, H.
+* :mod:`ocp.pmp` — MATH.md §3–5 conditions as a report with tolerances.
+* :mod:`ocp.multistart` — many seeds with a progress bar: anything cheaper than the graph?
+* :mod:`ocp.crosscheck` — graph plan vs OCPs in one call.
+
+It imports mwr; mwr never imports it (nor CasADi). Errors are :mod:`mwr.errors` members
+(:mod:`ocp.errors`); IPOPT failures are reported in results (``status``, ``success``).
 """
+
+from .costates import Costates, costates
+from .crosscheck import CrossCheck, crosscheck
+from .errors import OcpError, OcpInputError, UnsupportedShapeError
+from .multistart import MultiStartResult, multistart
+from .phase import PhaseOCP, PhaseResult, solve_phase
+from .pmp import PMPReport, pmp_report
+from .seed import Seed, interpolation_seed, perturbed_seed, seed_from_path
+from .shapes_casadi import casadi_support
+from .transcription import OCPResult, UniformOCP, discretisation_bound, solve_uniform
+
+__all__ = ["solve_uniform", "UniformOCP", "OCPResult", "discretisation_bound", "solve_phase", "PhaseOCP",
+           "PhaseResult", "Seed", "seed_from_path", "interpolation_seed", "perturbed_seed", "costates", "Costates",
+           "pmp_report", "PMPReport", "multistart", "MultiStartResult", "crosscheck", "CrossCheck",
+           "casadi_support", "UnsupportedShapeError", "OcpInputError", "OcpError"]

@@ -77,6 +77,10 @@ class PhaseResult:
     build_time: float
     max_violation: float
     problem: "PhaseOCP" = field(repr=False)
+    rounds: int = 1
+    samples: int = 0
+    verified: bool = False
+    collision: str = ""
 
     def __str__(self) -> str:
         return (f"phase OCP ({len(self.durations)} phases): {self.status} cost={self.cost:.12g} "
@@ -186,6 +190,7 @@ class PhaseOCP:
         opts.update(ipopt_options or {})
         self.ipopt_options = opts
         q = path.junctions
+        q[0] = self.original_path.junctions[0]
         self.phases = []                      # per segment: dict
         w, w0, lbw, ubw = [], [], [], []
         g, lbg, ubg = [], [], []
@@ -235,7 +240,7 @@ class PhaseOCP:
             else:
                 raise OcpInputError(f"path.segments[{k}]", f"kind {getattr(seg, 'kind', '?')!r} is not supported")
             states.append(state)
-        goal = np.array(q[-1], dtype=float)
+        goal = np.array(self.original_path.junctions[-1], dtype=float)     # not the simplified path's end
         g.append(state - ca.DM(goal))
         lbg += [0.0] * 3
         ubg += [0.0] * 3
@@ -331,8 +336,13 @@ def _which(scene: Scene, seg: BoundarySegment) -> int:
 
 
 def solve_phase(scene: Scene, path: Path, *, samples: int = 8, ipopt_options=None,
-                check_free: bool = True, min_amount: float = 1e-5) -> PhaseResult:
+                check_free: bool = True, min_amount: float = 1e-5, max_rounds: int = 3) -> PhaseResult:
     """Build and solve the phase NLP of ``path`` (module docstring); IPOPT failures are reported in the result.
+
+    The obstacle constraint is imposed on samples only, so the solution is then checked
+    with mwr's exact clearance (primitive segments; boundary pieces on 64 samples); if it
+    collides, the NLP is rebuilt with 4× the samples and solved again, up to ``max_rounds``
+    times. ``result.verified`` says whether the final path passed; ``success`` requires it.
 
     Raises
     ------
@@ -340,5 +350,23 @@ def solve_phase(scene: Scene, path: Path, *, samples: int = 8, ipopt_options=Non
         A path in collision or with unsupported segments; UnsupportedShapeError for obstacles
         without a CasADi support function.
     """
-    return PhaseOCP(scene, path, samples=samples, ipopt_options=ipopt_options, check_free=check_free,
-                    min_amount=min_amount).solve()
+    n = samples
+    for round_ in range(1, max_rounds + 1):
+        res = PhaseOCP(scene, path, samples=n, ipopt_options=ipopt_options, check_free=check_free and round_ == 1,
+                       min_amount=min_amount).solve()
+        res.rounds = round_
+        res.samples = n
+        res.verified = False
+        if res.path is not None:
+            try:
+                _v.check_free(res.path, scene, "phase solution")
+                res.verified = True
+            except OcpInputError as exc:
+                res.collision = str(exc)
+        if res.verified or not res.success:
+            break
+        n *= 4
+    if not res.verified:
+        res.success = False
+        res.status += " (unverified: the solution path collides or could not be rebuilt)"
+    return res

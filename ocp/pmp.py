@@ -148,7 +148,7 @@ def graph_free_pieces(path: Path) -> list:
                 j += 1
             piece = Path(tuple(q[k]), segs[k:j + 1], path.b)
             if piece.cost > 0:
-                out.append((piece, extremal(piece), piece.sample(64)))
+                out.append((piece, extremal(piece), piece.sample_by_cost(int(min(20000, max(64, piece.cost / 1e-3))))))
             k = j + 1
         else:
             k += 1

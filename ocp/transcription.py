@@ -107,8 +107,9 @@ def discretisation_bound(res: OCPResult, scene: Scene) -> float:
     Two effects (MATH.md §7): (i) between constrained points (nodes and half-steps, at
     most ℓ/2 apart, ℓ = max_k |v_k| Δt) the path may cut a boundary arc of radius of
     curvature ≥ r (Proposition 1); a chord of an arc of angle δ = ℓ/(2r) saves rδ³/24, so
-    over the contact length A (the length of the intervals with an end within ℓ of some
-    ∂P_j) the saving is ≤ A (ℓ/2)² / (24 r²); (ii) the RK4 local error
+    over the contact length A (the length of the intervals with an end within ℓ²/(8r) of
+    some ∂P_j — four times the sagitta (ℓ/2)²/(8r) of such a chord; points farther out
+    cannot be ends of a cutting chord) the saving is ≤ A (ℓ/2)² / (24 r²); (ii) the RK4 local error
     for a turn rate ≤ 1/b is of order Δt (Δt/b)⁴/120 per step. Bound = 4·[(i) + T(Δt/b)⁴/120]
     + 1e-8·J (IPOPT's tolerance). The factor 4 is a safety margin, not derived: this is
     a stated heuristic, not a proof.
@@ -121,7 +122,7 @@ def discretisation_bound(res: OCPResult, scene: Scene) -> float:
     chord = 0.0
     if scene.obstacles and len(v):
         m = np.asarray(scene.clearance(res.X[:, :2]), dtype=float)
-        near = np.minimum(m[:-1], m[1:]) <= ell + 1e-9                 # intervals that may touch ∂P
+        near = np.minimum(m[:-1], m[1:]) <= ell * ell / (8.0 * r) + 1e-9   # may cut ∂P (4× the sagitta)
         contact = float(np.sum(v[near]) * dt)
         chord = contact * (0.5 * ell) ** 2 / (24.0 * r * r)
     rk4 = res.T * (dt / b) ** 4 / 120.0
