@@ -1,0 +1,39 @@
+"""The notebooks run from top to bottom without error; their cells assert what they show."""
+
+from __future__ import annotations
+
+import os
+import pathlib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+def test_notebooks_are_there_and_stored_without_outputs():
+    nbformat = pytest.importorskip("nbformat")
+    names = {p.name for p in NOTEBOOKS}
+    assert {"01_free_space.ipynb", "02_visibility_graph.ipynb", "04_new_shapes.ipynb"} <= names
+    for p in NOTEBOOKS:
+        book = nbformat.read(p, as_version=4)
+        nbformat.validate(book)
+        code = [c for c in book.cells if c.cell_type == "code"]
+        assert code and any("assert" in c.source for c in code), f"{p.name} checks nothing"
+        assert all(not c.get("outputs") and c.get("execution_count") is None for c in code), \
+            f"{p.name} is stored with outputs"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_executes(path, monkeypatch, tmp_path):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("PYTHONPATH", str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    book = nbformat.read(path, as_version=4)
+    client = nbclient.NotebookClient(book, timeout=240, kernel_name="python3",
+                                     resources={"metadata": {"path": str(tmp_path)}})
+    client.execute()                     # raises CellExecutionError (with the failing cell) on any error
+    errors = [o for c in book.cells if c.cell_type == "code" for o in c.get("outputs", [])
+              if o.get("output_type") == "error"]
+    assert not errors
