@@ -110,14 +110,15 @@ class _BoundaryEnd:
         r = boundary.r
         probe = s_ref + inward * 1e-9 * max(1.0, boundary.length)
         kappa = float(boundary.curvature(probe))
-        nu_ref = float(boundary.normal_at(probe))
+        nu_probe = float(boundary.normal_at(probe))       # the piece's normal just inside the travelled part
+        nu_ref = nu_probe + math.remainder(float(boundary.normal_at(s_ref)) - nu_probe, 2 * math.pi)
         self.var = ca.SX.sym(name)
         v = self.var
         p_ref = np.asarray(boundary.point(s_ref), dtype=float)
         offset = 0.0 if heading_class == 1 else math.pi
         if kappa == 0.0:                                  # an edge of ∂P (grown polygon side)
             self.kind = "flat"
-            tangent = nu_ref + 0.5 * math.pi
+            tangent = nu_probe + 0.5 * math.pi
             self.point = ca.vertcat(p_ref[0] + v * math.cos(tangent), p_ref[1] + v * math.sin(tangent))
             base = tangent + offset
             self.heading = base + 2 * math.pi * round((heading_ref - base) / (2 * math.pi)) + 0 * v
@@ -126,7 +127,7 @@ class _BoundaryEnd:
         else:
             self.kind = "curve"
             sup = casadi_support(shape, "obstacle")
-            w = sup.points[int(np.argmax(sup.points @ np.array([math.cos(nu_ref), math.sin(nu_ref)])))]
+            w = sup.points[int(np.argmax(sup.points @ np.array([math.cos(nu_probe), math.sin(nu_probe)])))]
 
             def h(a):
                 c, s = ca.cos(a), ca.sin(a)

@@ -1,0 +1,47 @@
+"""Obstacle-free: the uniform OCP against the Reeds–Shepp distance at radius b (issue 5, acceptance 4; MATH.md §2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mwr
+import ocp
+from ocp.seed import interpolation_seed
+from tests.conftest import random_pairs
+
+B, R = 0.5, 0.6
+SCENE = mwr.Scene(mwr.Robot(B, R), [])
+
+
+def _pairs(n, seed):
+    q0, q1 = random_pairs(np.random.default_rng(seed), n, B, reach=12.0)
+    return list(zip(q0, q1))
+
+
+def _check_pair(q0, q1, N=200):
+    rs = mwr.shortest_free_path(q0, q1, B)
+    d = float(mwr.free_distance(q0, q1, B))
+    assert abs(rs.cost - d) <= 1e-9 * max(1, d)
+    res = ocp.solve_uniform(SCENE, rs, N=N)
+    bound = res.discretisation_bound()
+    assert res.success, res.status
+    assert d - bound <= res.cost <= d * (1 + 1e-3), f"RS {d:.10g} vs OCP {res.cost:.10g} (bound {bound:.2g})"
+    problem = res.problem
+    T = res.T
+    line = problem.solve(interpolation_seed(rs.start, rs.junctions[-1], N, T, B))
+    if line.success:
+        assert line.cost >= d - line.discretisation_bound(), \
+            f"straight-line seed went below the RS distance: {line.cost:.10g} < {d:.10g}"
+    return res.cost - d
+
+
+def test_free_pairs_fast():
+    for q0, q1 in _pairs(5, 11):
+        _check_pair(q0, q1)
+
+
+@pytest.mark.slow
+def test_free_pairs_fifty():
+    gaps = [_check_pair(q0, q1) for q0, q1 in _pairs(50, 12)]
+    assert len(gaps) == 50

@@ -1,0 +1,93 @@
+"""The OCPs against the exact planner on the shipped scenes (issue 5, acceptance 1).
+
+* phase OCP seeded from the plan: its optimum equals the graph cost to ≤ 1e-6 relative;
+* uniform grid: within 1e-3 relative at N = 400 and the gap shrinks as N doubles
+  (or sits at the solver's noise floor, 1e-6 relative);
+* never cheaper than the graph beyond the discretisation bound — if it is, that is a
+  planner gap: the test fails and prints both costs (never widen the tolerance; known
+  gaps are strict xfails naming the costs).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+
+import mwr
+import ocp
+
+KNOWN_GAPS = {
+    "fig4_equal_angle": "planner gap: the graph lacks the equal-angle swing edges (E3, MATH.md §6); the uniform OCP "
+                        "finds a verified path of cost 2.7717 against the plan's 3.3307 (N = 400 and 800)",
+}
+NOISE_FLOOR = 1e-6
+
+
+@functools.lru_cache(maxsize=None)
+def planned(name):
+    scene = mwr.scenes.load(name)
+    plan = mwr.plan(scene)
+    return scene, plan
+
+
+def _scenes():
+    out = []
+    for name in mwr.scenes.names():
+        marks = [pytest.mark.xfail(strict=True, reason=KNOWN_GAPS[name])] if name in KNOWN_GAPS else []
+        out.append(pytest.param(name, marks=marks, id=name))
+    return out
+
+
+FAST_UNIFORM = ["single_disc", "two_discs"]
+
+
+def _not_cheaper(scene, plan, res, label):
+    bound = res.discretisation_bound()
+    assert res.cost >= plan.cost - bound, (
+        f"{label}: OCP found a path CHEAPER than the graph beyond the discretisation bound "
+        f"(planner bug?): OCP {res.cost:.12g} vs graph {plan.cost:.12g} (bound {bound:.3g})")
+
+
+def test_enough_scenes_are_planned():
+    ok = [n for n in mwr.scenes.names() if planned(n)[1].status == "optimal"]
+    assert len(ok) >= 8, ok
+
+
+@pytest.mark.parametrize("name", _scenes())
+def test_phase_ocp_returns_graph_cost(name):
+    scene, plan = planned(name)
+    res = ocp.solve_phase(scene, plan.path)
+    assert res.success, f"{name}: phase OCP {res.status} ({res.collision})"
+    rel = (res.cost - plan.cost) / plan.cost
+    assert abs(rel) <= 1e-6, f"{name}: phase OCP {res.cost:.12g} vs graph {plan.cost:.12g} (rel {rel:.2e})"
+    assert res.path is not None and abs(res.path.cost - res.cost) <= 1e-9 * plan.cost
+
+
+def _uniform_gaps(name, Ns):
+    scene, plan = planned(name)
+    gaps = {}
+    for N in Ns:
+        res = ocp.solve_uniform(scene, plan.path, N=N)
+        assert res.success, f"{name} N={N}: {res.status}"
+        _not_cheaper(scene, plan, res, f"{name} N={N}")
+        gaps[N] = (res.cost - plan.cost) / plan.cost
+    return gaps
+
+
+def _check_gaps(name, gaps):
+    assert abs(gaps[400]) <= 1e-3, f"{name}: uniform N=400 relative gap {gaps[400]:.3e}"
+    Ns = sorted(gaps)
+    for a, b in zip(Ns, Ns[1:]):
+        assert abs(gaps[b]) <= max(abs(gaps[a]), NOISE_FLOOR), f"{name}: gap grew from N={a} to N={b}: {gaps}"
+
+
+@pytest.mark.parametrize("name", FAST_UNIFORM)
+def test_uniform_grid_converges_fast(name):
+    _check_gaps(name, _uniform_gaps(name, (200, 400)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", _scenes())
+def test_uniform_grid_converges_all_scenes(name):
+    _check_gaps(name, _uniform_gaps(name, (200, 400, 800)))
