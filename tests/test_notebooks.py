@@ -14,7 +14,8 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 def test_notebooks_are_there_and_stored_without_outputs():
     nbformat = pytest.importorskip("nbformat")
     names = {p.name for p in NOTEBOOKS}
-    assert {"01_free_space.ipynb", "02_visibility_graph.ipynb", "04_new_shapes.ipynb"} <= names
+    assert {"01_free_space.ipynb", "02_visibility_graph.ipynb", "03_cross_validation.ipynb",
+            "04_new_shapes.ipynb"} <= names
     for p in NOTEBOOKS:
         book = nbformat.read(p, as_version=4)
         nbformat.validate(book)
