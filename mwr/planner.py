@@ -31,6 +31,7 @@ from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, direct_edges, reversal_edges,
                           terminal_edges)
+from .graph.jumps import terminal_jump_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
 
@@ -210,25 +211,36 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     kept_t = [Candidate(c.v, "G", c.path.reversed(), c.family) if c.u == "G" else c for c in kept_t]
     t2 = time.perf_counter()
 
-    graph = nx.Graph()
-    graph.add_nodes_from(["I", "G"])
-    for c in list(sg.candidates) + kept_t + kept_d:
-        _add(graph, c)
-    vertices = [v for v in graph.nodes if isinstance(v, Vertex)]
-    e4 = []
+    base = list(sg.candidates) + kept_t + kept_d
+    graph, e4 = _graph(base, scene, b)
+    ub = _shortest_cost(graph)
+    # generic E5 (first variation, mwr.graph.jumps) only where a path touching P_j can beat ub:
+    # (its cost is at least the length of its centre's trace, ≥ m_j(p_I) + m_j(p_G))
+    jumps = []
+    skipped = 0
     for j in range(len(scene.obstacles)):
-        e4 += boundary_edges(j, scene.grown(j), vertices, b)
-    for c in e4:
-        _add(graph, c)
+        g = scene.grown(j)
+        lb = float(g.signed_distance(np.array(q0[:2]))) + float(g.signed_distance(np.array(q1[:2])))
+        if lb > ub + 1e-9:
+            skipped += 1
+            continue
+        for name, q, other in (("I", q0, q1), ("G", q1, q0)):
+            jumps += terminal_jump_edges(name, q, j, g, b, other=other, bound=ub + 1e-9)
+    ok_j = _free_mask(jumps, scene)
+    kept_j = [Candidate(c.v, "G", c.path.reversed(), c.family) if c.u == "G" else c
+              for c, f in zip(jumps, ok_j) if f]
+    if kept_j:
+        graph, e4 = _graph(base + kept_j, scene, b)
     t3 = time.perf_counter()
 
     counts = dict(sg.counts)
     counts["E4"] = (len(e4), len(e4))
-    for fam, pool, kept in (("E5", terminals, kept_t), ("E6", [c for c in direct if c.family == "E6"],
-                                                        [c for c in kept_d if c.family == "E6"]),
+    for fam, pool, kept in (("E5", terminals + jumps, kept_t + kept_j),
+                            ("E6", [c for c in direct if c.family == "E6"], [c for c in kept_d if c.family == "E6"]),
                             ("E7", [c for c in direct if c.family == "E7"], [c for c in kept_d if c.family == "E7"])):
         counts[fam] = (len(pool), len(kept))
-    counts["vertices"] = len(vertices)
+    counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
+    counts["obstacles_pruned"] = skipped
     try:
         nodes = nx.dijkstra_path(graph, "I", "G", weight="cost")
     except nx.NetworkXNoPath:
@@ -242,6 +254,28 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     timings = {"scene_graph": t1 - t_start, "query_edges": t2 - t1, "graph": t3 - t2, "search": t4 - t3,
                "verify": t5 - t4, "total": t5 - t_start}
     return Plan("optimal", path.cost, path, graph, tuple(jump_points(path, scene)), timings=timings, counts=counts)
+
+
+def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:
+    """The graph of the given free candidates plus the E4 boundary edges between their vertices."""
+    graph = nx.Graph()
+    graph.add_nodes_from(["I", "G"])
+    for c in candidates:
+        _add(graph, c)
+    vertices = [v for v in graph.nodes if isinstance(v, Vertex)]
+    e4 = []
+    for j in range(len(scene.obstacles)):
+        e4 += boundary_edges(j, scene.grown(j), vertices, b)
+    for c in e4:
+        _add(graph, c)
+    return graph, e4
+
+
+def _shortest_cost(graph: nx.Graph) -> float:
+    try:
+        return float(nx.dijkstra_path_length(graph, "I", "G", weight="cost"))
+    except nx.NetworkXNoPath:
+        return math.inf
 
 
 def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:

@@ -41,7 +41,8 @@ import numpy as np
 from . import _validate
 from .path import Path, Segment
 
-__all__ = ["free_distance", "shortest_free_path", "free_paths", "FreePath", "to_local"]
+__all__ = ["free_distance", "shortest_free_path", "free_paths", "FreePath", "to_local", "candidate_costs",
+           "candidate_path"]
 
 _PI = math.pi
 _HALF_PI = 0.5 * math.pi
@@ -414,3 +415,31 @@ def free_paths(q0, q1, b: float, *, tol: float = 1e-9) -> list[FreePath]:
         if key not in found:
             found[key] = FreePath(path, path.cost, cand.kinds)
     return sorted(found.values(), key=lambda fp: fp.cost)
+
+
+def candidate_costs(q0, q1, b: float) -> np.ndarray:
+    """Cost of every one of the 44 candidates (:data:`CANDIDATES`) for a batch of pairs.
+
+    ``q0`` and ``q1`` broadcast to shape (N, 3) (no validation: internal batch use by the
+    graph construction). Returns an (N, 44) array, NaN where a candidate does not exist.
+    Column i is the cost of :func:`candidate_path` ``(i, ...)``; the row minimum is
+    :func:`free_distance`.
+    """
+    q0, q1 = np.broadcast_arrays(np.atleast_2d(np.asarray(q0, dtype=float)), np.atleast_2d(np.asarray(q1, dtype=float)))
+    x, y, phi = (np.ascontiguousarray(v, dtype=float) for v in to_local(q0, q1, b))
+    out = np.empty((x.size, len(CANDIDATES)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for i, total in _length_terms(_NumpyOps, x, y, phi):
+            out[:, i] = total
+    return b * out
+
+
+def candidate_path(index: int, q0, q1, b: float) -> Path:
+    """The path of candidate ``index`` of :data:`CANDIDATES` from ``q0`` to ``q1`` (zero segments kept).
+
+    Raises InvalidParameterError (a NaN amount) where the candidate does not exist for this pair.
+    """
+    q0 = tuple(float(v) for v in q0)
+    x, y, phi = (float(v) for v in to_local(np.array(q0), np.asarray(q1, dtype=float), b))
+    cand = CANDIDATES[index]
+    return _path_of(cand, _evaluate(_MathOps, cand, x, y, phi), q0, b)
