@@ -324,6 +324,10 @@ def _plan(args) -> int:
         raise _UsageError(f"argument --samples: must be at least 2, got {args.samples}")
     _check_suffix("--plot", args.plot)
     _check_suffix("--animate", args.animate, allowed=("gif",))
+    for name in (args.plot, args.animate, args.json):
+        if name not in (None, "-") and not FsPath(name).resolve().parent.is_dir():   # fail before planning
+            print(f"mwr: error: cannot write {name!r}: its directory does not exist", file=sys.stderr)
+            return EXIT_OUTPUT
     scene = load_scene_arg(args.scene)
     start = scene.start if args.start is None else args.start
     goal = scene.goal if args.goal is None else args.goal
@@ -390,7 +394,6 @@ def _save_animation(result, scene, name: str, frames: int) -> None:
     try:
         from matplotlib.animation import PillowWriter
 
-        FsPath(name).parent.exists() or FsPath(name).parent.mkdir()   # raises OSError on a bad parent
         anim.save(name, writer=PillowWriter(fps=15), dpi=80)
     finally:
         plt.close(anim._fig)

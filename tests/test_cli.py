@@ -346,6 +346,15 @@ def test_plan_plot_and_animation(tmp_path, capsys):
     assert capsys.readouterr().err == ""
 
 
+@pytest.mark.parametrize("option", ["--plot", "--animate", "--json"])
+def test_unwritable_output_is_one_line_and_exit_1(tmp_path, capsys, option):
+    target = tmp_path / "missing_dir" / ("x.gif" if option == "--animate" else "x.png" if option == "--plot" else "x.json")
+    assert cli.main(["plan", "single_disc", option, str(target)]) == cli.EXIT_OUTPUT
+    out, err = capsys.readouterr()
+    assert str(target) in _one_line_error(err)
+    assert out == "" and not target.parent.exists()
+
+
 def test_start_in_collision_is_one_line_and_exit_3(tmp_path, capsys):
     scene = mwr.scenes.load("single_disc")
     centre = scene.obstacles[0].bounding_box()
