@@ -49,8 +49,12 @@ from .shapes_casadi import initial_angles, point_constraints, scene_supports
 __all__ = ["UniformOCP", "OCPResult", "solve_uniform", "discretisation_bound", "DEFAULT_IPOPT"]
 
 DEFAULT_IPOPT = {"tol": 1e-10, "acceptable_tol": 1e-7, "max_iter": 3000, "print_level": 0, "sb": "yes",
-                 "mu_strategy": "adaptive"}
-"""IPOPT options used unless overridden by ``ipopt_options``."""
+                 "mu_strategy": "adaptive", "bound_relax_factor": 0.0}
+"""IPOPT options used unless overridden by ``ipopt_options``.
+
+``bound_relax_factor`` 0: IPOPT's default (1e-8) relaxes p, n ≥ 0 to ≥ −1e-8, and the
+linear cost Σ(p + n)/2 Δt then drops by about 2e-8·T — every solution came out 3e-8
+*below* the graph cost. With exact bounds the gaps are ~1e-9."""
 
 
 @dataclass

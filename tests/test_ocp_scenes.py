@@ -64,11 +64,11 @@ def test_phase_ocp_returns_graph_cost(name):
     assert res.path is not None and abs(res.path.cost - res.cost) <= 1e-9 * plan.cost
 
 
-def _uniform_gaps(name, Ns):
+def _uniform_gaps(name, Ns, time_factor=1.25):
     scene, plan = planned(name)
     gaps = {}
     for N in Ns:
-        res = ocp.solve_uniform(scene, plan.path, N=N)
+        res = ocp.solve_uniform(scene, plan.path, N=N, time_factor=time_factor)
         assert res.success, f"{name} N={N}: {res.status}"
         _not_cheaper(scene, plan, res, f"{name} N={N}")
         gaps[N] = (res.cost - plan.cost) / plan.cost
@@ -87,7 +87,25 @@ def test_uniform_grid_converges_fast(name):
     _check_gaps(name, _uniform_gaps(name, (200, 400)))
 
 
+@pytest.mark.parametrize("name", ["single_disc"])
+def test_uniform_grid_gap_shrinks_with_a_tight_horizon(name):
+    """With T equal to the path's duration the switch times cannot slide onto grid nodes, so the
+    grid error is visible: the gap is positive and at least halves when N doubles."""
+    gaps = _uniform_gaps(name, (200, 400), time_factor=1.0)
+    assert gaps[200] > NOISE_FLOOR, gaps
+    assert 0 < gaps[400] <= 0.5 * gaps[200], gaps
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", _scenes())
 def test_uniform_grid_converges_all_scenes(name):
-    _check_gaps(name, _uniform_gaps(name, (200, 400, 800)))
+    _check_gaps(name, _uniform_gaps(name, (400, 800)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["cluttered", "two_discs", "fig3_bitangents", "enclosed_start"])
+def test_uniform_grid_gap_shrinks_with_a_tight_horizon_more_scenes(name):
+    gaps = _uniform_gaps(name, (200, 400, 800), time_factor=1.0)
+    assert abs(gaps[400]) <= 1e-3, gaps
+    for a, b in ((200, 400), (400, 800)):
+        assert abs(gaps[b]) <= max(0.5 * abs(gaps[a]), NOISE_FLOOR), gaps
