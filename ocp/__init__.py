@@ -12,6 +12,7 @@
 * :mod:`ocp.pmp` — MATH.md §3–5 conditions as a report with tolerances.
 * :mod:`ocp.multistart` — many seeds with a progress bar: anything cheaper than the graph?
 * :mod:`ocp.crosscheck` — graph plan vs OCPs in one call.
+* :mod:`ocp.verify` — exact flow of a grid control: is the grid solution a real path?
 
 It imports mwr; mwr never imports it (nor CasADi). Errors are :mod:`mwr.errors` members
 (:mod:`ocp.errors`); IPOPT failures are reported in results (``status``, ``success``).
@@ -26,8 +27,9 @@ from .pmp import PMPReport, pmp_report
 from .seed import Seed, interpolation_seed, perturbed_seed, seed_from_path
 from .shapes_casadi import casadi_support
 from .transcription import OCPResult, UniformOCP, discretisation_bound, solve_uniform
+from .verify import Rollout, rollout
 
 __all__ = ["solve_uniform", "UniformOCP", "OCPResult", "discretisation_bound", "solve_phase", "PhaseOCP",
            "PhaseResult", "Seed", "seed_from_path", "interpolation_seed", "perturbed_seed", "costates", "Costates",
            "pmp_report", "PMPReport", "multistart", "MultiStartResult", "crosscheck", "CrossCheck",
-           "casadi_support", "UnsupportedShapeError", "OcpInputError", "OcpError"]
+           "casadi_support", "rollout", "Rollout", "UnsupportedShapeError", "OcpInputError", "OcpError"]

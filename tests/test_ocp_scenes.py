@@ -109,3 +109,16 @@ def test_uniform_grid_gap_shrinks_with_a_tight_horizon_more_scenes(name):
     assert abs(gaps[400]) <= 1e-3, gaps
     for a, b in ((200, 400), (400, 800)):
         assert abs(gaps[b]) <= max(0.5 * abs(gaps[a]), NOISE_FLOOR), gaps
+
+
+@pytest.mark.parametrize("name", ["single_disc", "fig4_equal_angle"])
+def test_grid_solution_is_a_real_path(name):
+    """The exact flow of the grid control (no RK4) ends at the goal and stays clear: the grid cost is the
+    cost of a feasible path (this is what makes a cheaper-than-graph result a planner gap, not an artefact)."""
+    scene, plan = planned(name)
+    res = ocp.solve_uniform(scene, plan.path, N=400)
+    assert res.success, res.status
+    ro = ocp.rollout(res, per_interval=32)
+    assert ro.end_error <= 1e-7
+    assert ro.min_clearance >= -1e-7
+    assert abs(ro.cost - res.cost) <= 1e-7 * res.cost
