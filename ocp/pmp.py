@@ -221,7 +221,8 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
             mid = X[(a0 + a1) // 2 + 1, :2]
             d = [float(np.min(np.hypot(*(pts[:, :2] - mid).T))) for _, _, pts in pieces]
             piece, ext, _ = pieces[int(np.argmin(d))]
-            checks.append(Check("arc on graph path", where, float(min(d)), tol["arc on graph path"]))
+            if ext.kind != "loose":           # loose optima are not unique (MATH.md §2): no position match
+                checks.append(Check("arc on graph path", where, float(min(d)), tol["arc on graph path"]))
             c_graph = tuple(float(v) for v in ext.c)
             c_err = float(np.max(np.abs(np.array([c1, c2, c3]) - np.array(c_graph))))
             label = piece.word

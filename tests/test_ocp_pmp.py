@@ -66,3 +66,16 @@ def test_pmp_report_more_scenes(name):
     for a in rep.free_arcs:
         if a.c_graph is not None:
             assert a.c_error <= TOLERANCES["c vs graph"], rep.table()
+
+
+def test_loose_free_path_is_recognised():
+    """A one-way turn whose optimum is b|Δθ| (MATH.md §4): c = (0, 0, 2b) numerically, report 'loose'."""
+    scene = mwr.Scene(mwr.Robot(0.5, 0.6), [])
+    rs = mwr.shortest_free_path((0, 0, 0), (0.3, 0.2, 2.0), 0.5)
+    assert mwr.extremal(rs).kind == "loose"
+    res = ocp.solve_uniform(scene, rs, N=200)
+    rep = ocp.pmp_report(res, rs)
+    assert rep.loose and rep.passed, rep.table()
+    assert abs(res.cost - rs.cost) <= 1e-6 * rs.cost
+    c = rep.free_arcs[0].c
+    assert abs(c[0]) + abs(c[1]) <= 1e-6 and abs(c[2] - 2 * 0.5) <= 1e-6
