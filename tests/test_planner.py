@@ -48,18 +48,6 @@ def test_plans_are_free_exact_and_consistent(plans, name):
     assert dense_clearance(p.path, sc) >= -1e-9
 
 
-@pytest.mark.parametrize("name", ["single_disc", "two_discs", "fig3_bitangents"])
-def test_jump_points_satisfy_the_lemmas(plans, name):
-    """MATH.md §5: heading tangent to ∂P; on a tight free piece λ3 = 0 and φ1 = φ2 = ±1 there."""
-    p = plans[name]
-    assert p.jump_points
-    for jp in p.jump_points:
-        assert jp.tangent_error <= 1e-9
-        if jp.free_piece is not None and jp.free_piece.kind == "tight":
-            assert abs(jp.lambda3) <= 1e-9
-            assert abs(jp.phi[0] - jp.phi[1]) <= 1e-9 and abs(abs(jp.phi[0]) - 1) <= 1e-9
-
-
 @pytest.mark.parametrize("name", ["single_disc", "two_discs", "fig3_bitangents", "narrow_passage"])
 def test_invariances(plans, name):
     sc = scenes.load(name)
@@ -76,8 +64,8 @@ def test_never_worse_than_the_reference(plans, name):
     assert plans[name].cost <= ref.cost + 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason="edge families E3 and the swing arrivals of E5 are not built yet: "
-                                       "the reference planner finds 2.987 where the graph gives 6.407")
+@pytest.mark.xfail(strict=True, reason="edge family E3 (equal-angle swings between the two boundaries) is not "
+                                       "built: the graph gives 3.331, the reference 2.987 (resolution 16)")
 def test_fig4_needs_the_equal_angle_and_swing_arrival_families(plans):
     ref = plan_reference(scenes.load("fig4_equal_angle"), resolution=8)
     assert plans["fig4_equal_angle"].cost <= ref.cost + 1e-9
