@@ -388,13 +388,11 @@ def _save_animation(result, scene, name: str, frames: int) -> None:
     _use_headless_backend()
     import matplotlib.pyplot as plt
 
-    from .plot import animate_path
+    from .plot import animate_path, save_animation
 
     anim = animate_path(result.path, scene.robot, scene=scene, frames=frames)
     try:
-        from matplotlib.animation import PillowWriter
-
-        anim.save(name, writer=PillowWriter(fps=15), dpi=80)
+        save_animation(anim, name, fps=15, dpi=80, progress=True)
     finally:
         plt.close(anim._fig)
 

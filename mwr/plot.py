@@ -31,7 +31,7 @@ from matplotlib.path import Path as MplPath
 __all__ = ["KIND_COLORS", "KIND_NAMES", "FAMILY_COLORS", "FAMILY_NAMES", "family_color", "draw_robot", "draw_path",
            "path_legend_handles", "draw_wheel_speeds", "draw_scene", "draw_graph", "graph_legend_handles",
            "draw_jump_points", "free_pieces", "piece_extremals", "draw_switching", "plot_path", "plot_plan",
-           "animate_path"]
+           "animate_path", "save_animation"]
 
 #: Default colour per primitive kind.
 KIND_COLORS: dict[str, str] = {"S": "#1f77b4", "P": "#9467bd", "L": "#2ca02c", "R": "#ff7f0e", "B": "#8c564b"}
@@ -641,20 +641,21 @@ def plot_plan(plan, scene, filename=None, *, graph=True, n_robots=6):
     return fig
 
 
-def animate_path(path, robot, *, scene=None, filename=None, frames=60, fps=15, dpi=80, trail=True):
+def animate_path(path, robot, *, scene=None, filename=None, frames=60, fps=15, dpi=80, trail=True, progress=False):
     """Animate the robot footprint (disc, wheels, heading) along ``path`` (matplotlib FuncAnimation).
 
     Frames are evenly spaced in time over the path's duration, states from
     :meth:`mwr.Path.state_at`; the scene (if given) and the whole path are drawn
     underneath, and the part already travelled is overdrawn when ``trail``.
-    ``filename`` ending in ``.gif`` is written with the pillow writer.
+    ``filename`` ending in ``.gif`` is written with the pillow writer; ``progress`` shows a
+    tqdm bar over the frames while writing (only on a terminal).
 
     Returns
     -------
     matplotlib.animation.FuncAnimation
         Its figure is ``anim._fig``; close it with ``plt.close(anim._fig)`` when done.
     """
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.animation import FuncAnimation
 
     frames = int(frames)
     if frames < 2:
@@ -691,6 +692,23 @@ def animate_path(path, robot, *, scene=None, filename=None, frames=60, fps=15, d
 
     anim = FuncAnimation(fig, update, frames=frames, interval=1000.0 / fps, blit=False)
     if filename is not None:
-        anim.save(str(filename), writer=PillowWriter(fps=fps), dpi=dpi)
+        save_animation(anim, filename, fps=fps, dpi=dpi, progress=progress)
     return anim
+
+
+def save_animation(anim, filename, *, fps=15, dpi=80, progress=False) -> None:
+    """Write an animation as a GIF (pillow writer), with a tqdm bar over the frames if ``progress``."""
+    from matplotlib.animation import PillowWriter
+
+    if not progress:
+        anim.save(str(filename), writer=PillowWriter(fps=fps), dpi=dpi)
+        return
+    from tqdm import tqdm
+
+    with tqdm(desc="animation frames", unit="frame", disable=None, leave=False) as bar:
+        def tick(i, n):
+            bar.total = n
+            bar.update(1)
+
+        anim.save(str(filename), writer=PillowWriter(fps=fps), dpi=dpi, progress_callback=tick)
 
