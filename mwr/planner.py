@@ -1,18 +1,26 @@
 """The exact planner: the nonholonomic visibility graph and its shortest path (MATH.md §5–6).
 
-``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges` — vertices on the
-grown obstacles' boundaries with tangent headings, edges that are free motions (E1, E2,
-E5, E6, E7) or boundary arcs (E4) — keeps the candidates that the exact collision check
-of :mod:`mwr.collision` passes, and runs Dijkstra (networkx). The answer is verified
-again before it is returned: collision-free (primitive segments by the exact check;
-boundary arcs are free by construction, since a point of ∂P_j is at distance r from
-O_j and, the grown obstacles being disjoint, farther than r from every other O_i), the
-end equal to the goal, the cost equal to the sum of the segment costs.
+``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges` and
+:mod:`mwr.graph.jumps` — vertices on the grown obstacles' boundaries with tangent
+headings, edges that are free motions (E1, E2, E5, E6, E7) or boundary arcs (E4) —
+keeps the candidates that the exact collision check of :mod:`mwr.collision` passes, and
+runs Dijkstra (networkx). The query is searched twice: first with the closed-form
+families (E5 of the form ``C S``), whose cost ``ub`` bounds the answer; then the generic
+E5 jump edges (first variation, :mod:`mwr.graph.jumps`) are added for every obstacle
+that a path cheaper than ``ub`` can touch (cost ≥ m_j(p_I) + m_j(p_G), the centre's
+straight distance) and the search is repeated. The answer is verified again before it
+is returned: collision-free (primitive segments by the exact check; boundary arcs are
+free by construction, since a point of ∂P_j is at distance r from O_j and, the grown
+obstacles being disjoint, farther than r from every other O_i), the end equal to the
+goal, the cost equal to the sum of the segment costs.
 
-Completeness: the graph holds the edge families listed in :mod:`mwr.graph.edges`; the
-seed claims optimality for its full graph, so a family that is missing (E3, parts of
-E5) can make the answer suboptimal, never infeasible. The test suite compares every
-plan with the brute-force reference planner and the OCP.
+Completeness: every path of the graph is feasible, so the answer is an upper bound of
+the optimum; it is the optimum when the graph holds the optimal path's edges. Missing
+(stated in :mod:`mwr.graph.edges`): E3, the equal-angle swing edges between two
+boundaries (seed Fig. 4), and any departure/arrival whose jump point is not bracketed
+by the E5 grid. A plan whose jump points violate the Lemmas of MATH.md §5 is proved
+suboptimal by that (PMP is necessary); the test suite checks the Lemmas on every plan
+and compares with the brute-force reference planner and the OCP.
 """
 
 from __future__ import annotations
@@ -62,8 +70,8 @@ class Plan:
     """The result of :func:`plan` (like scipy's OptimizeResult: everything worth inspecting).
 
     ``status`` "optimal" means the shortest path of the graph that was built; while edge
-    families E3 and the swing arrivals of E5 are missing (module docstring) it can exceed
-    the true optimum.
+    family E3 is missing (module docstring) it can exceed the true optimum — check
+    :attr:`jump_points` against the Lemmas (MATH.md §5) to see whether it is an extremal.
     """
 
     status: str                       # "optimal" or "infeasible"

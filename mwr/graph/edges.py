@@ -10,9 +10,12 @@ with reversal (an arch slid along the tangent: the placements tried are the two 
 the middle and the quarter points, on both sides — a finite candidate set, so a free
 placement between them can be missed), E4 boundary edges, E5 start/goal edges of the
 form ``C S`` (a swing about either wheel, then a straight on a common tangent of the
-swing circle and ∂P_j; swings of both senses), E6 every RS word start→goal, E7 loose
-members with leads 0, |Δθ|/2. Not yet implemented: E3 equal-angle swing edges,
-``C|C_{π/2} S`` and k > 1 swing arrivals of E5.
+swing circle and ∂P_j; swings of both senses) here and every other arrival shape in
+:mod:`mwr.graph.jumps` (first variation over all 44 RS candidates), E6 every RS word
+start→goal, E7 loose members with leads 0, |Δθ|/2. Not yet implemented: E3
+equal-angle swing edges between two boundaries (a first-variation search over pairs
+of boundary points was tried and found none on the seed's Fig. 4 scene, at ~1 s per
+close pair; see the closing note of issue 4).
 """
 
 from __future__ import annotations
