@@ -50,17 +50,22 @@ def make(out_dir=_common.OUT, fast: bool = False):
     draw_robot(ax, path.state_at(tau), scene.robot, color="#d62728", lw=1.3, arrow=True)
     ax.set_aspect("equal", adjustable="box")             # keep the scene bounds
     x, y = jp.point
+    g = scene.grown(jp.obstacle)
+    centre = g.point(np.linspace(0.0, g.length, 73)).mean(axis=0)
+    side = 1.0 if y >= centre[1] else -1.0              # label q(τ) on the path's side of the obstacle
     ax.plot([x], [y], "*", ms=14, color="#d62728", zorder=8)
-    ax.annotate(rf"$q(\tau)$, $\tau$ = {tau:.3f}", (x, y), xytext=(-150, -30), textcoords="offset points",
+    ax.annotate(rf"$q(\tau)$, $\tau$ = {tau:.3f}", (x, y), xytext=(-150, 30 * side), textcoords="offset points",
                 fontsize=12, color="#d62728", arrowprops=dict(arrowstyle="->", color="#d62728"))
     for q, label, dx in ((path.start, "$q(0)$", -10), (path.junctions[-1], "$q(T)$", 10)):
-        ax.annotate(label, (q[0], q[1]), xytext=(dx, -22), textcoords="offset points", fontsize=12, ha="center")
-    g = scene.grown(jp.obstacle)
+        ax.annotate(label, (q[0], q[1]), xytext=(dx, -22 * side), textcoords="offset points", fontsize=12,
+                    ha="center", va="center")
     ring = g.point(np.linspace(0.0, g.length, 73))
-    p = ring[np.argmax(ring[:, 1] - 0.3 * ring[:, 0])]          # upper left, away from the path
-    ax.annotate(r"$\partial C_{free}$", (p[0], p[1]), xytext=(-70, 20), textcoords="offset points", fontsize=12,
-                arrowprops=dict(arrowstyle="->", color="0.3"))
-    ax.text(0.0, 0.0, r"$C_{obs}$", ha="center", va="center", fontsize=12)
+    track = path.state_at(np.linspace(0.0, path.duration, 400))[:, :2]
+    far = np.array([np.min(np.hypot(*(track - p).T)) for p in ring])
+    p = ring[int(np.argmax(far))]                        # the point of ∂P farthest from the path
+    ax.annotate(r"$\partial C_{free}$", (p[0], p[1]), xytext=(40, -25 * side), textcoords="offset points",
+                fontsize=12, arrowprops=dict(arrowstyle="->", color="0.3"))
+    ax.text(centre[0], centre[1], r"$C_{obs}$", ha="center", va="center", fontsize=12)
     ax.set_title(f"{SCENE}: {path.word}\ncost {plan.cost:.6g}; jump point on ∂P{jp.obstacle}, heading tangent "
                  f"(error {jp.tangent_error:.1e})", fontsize="medium")
     draw_switching(ax_phi, path, legend=True)

@@ -113,9 +113,9 @@ def make(out_dir=_common.OUT, fast: bool = False):
                Line2D([], [], color="0.4", lw=0.9, ls=(0, (4, 2)), label=r"$\partial P_j$, $\partial P_k$ (grown capsules)")]
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize="small",
               frameon=False)
-    ax.set_title(f"{path.word}\nk = {ext.k:.4f}, α = arccos(1/k) = {ext.alpha:.4f}, cost {path.cost:.4f} "
-                 f"= 4b(π/2 − α); free among ∂P_j, ∂P_k (min clearance {max(clear.min_clearance, 0.0):.2g})",
-                 fontsize="medium")
+    ax.set_title(f"{path.word}: k = {ext.k:.4f}, α = arccos(1/k) = {ext.alpha:.4f}\n"
+                 f"cost {path.cost:.4f} = 4b(π/2 − α); free among ∂P_j, ∂P_k "
+                 f"(min clearance {max(clear.min_clearance, 0.0):.2g})", fontsize="medium")
     draw_switching(ax_phi, path, [ext])
     ax_phi.set_title(f"φ1, φ2 from mwr.extremal: c = ({ext.c[0]:.4f}, {ext.c[1]:.1g}, {ext.c[2]:.1g}),\n"
                      f"residual {ext.residual:.1e}, max |φ| = {ext.max_abs_phi:.12g}", fontsize="medium")
