@@ -314,10 +314,8 @@ def _write_text(name: str, text: str) -> None:
         FsPath(name).write_text(text)
 
 
-def _plan(args) -> int:
-    from . import plan as run_plan
-    from .errors import InvalidSceneError
-
+def _check_outputs(args) -> bool:
+    """Validate the output options before planning; False (after a one-line error) if one cannot be written."""
     if args.frames < 2:
         raise _UsageError(f"argument --frames: must be at least 2, got {args.frames}")
     if args.samples < 2:
@@ -325,50 +323,66 @@ def _plan(args) -> int:
     _check_suffix("--plot", args.plot)
     _check_suffix("--animate", args.animate, allowed=("gif",))
     for name in (args.plot, args.animate, args.json):
-        if name not in (None, "-") and not FsPath(name).resolve().parent.is_dir():   # fail before planning
+        if name not in (None, "-") and not FsPath(name).resolve().parent.is_dir():
             print(f"mwr: error: cannot write {name!r}: its directory does not exist", file=sys.stderr)
-            return EXIT_OUTPUT
-    scene = load_scene_arg(args.scene)
+            return False
+    return True
+
+
+def _query(args, scene):
+    """Start and goal (options, else the scene's) and, if one is not free, the scene's message naming the obstacle."""
+    from .errors import InvalidSceneError
+
     start = scene.start if args.start is None else args.start
     goal = scene.goal if args.goal is None else args.goal
     for label, q in (("start", start), ("goal", goal)):
         if q is None:
             raise _UsageError(f"the scene has no {label}; give --{label} x,y,theta")
-    reason = ""
-    try:                                   # the scene's own message names the obstacle hit
+    try:
         scene.with_start_goal(start, goal)
+        return start, goal, ""
     except InvalidSceneError as exc:
-        reason = str(exc)
-    if args.check_ocp:
-        crosscheck = _ocp_crosscheck()
+        return start, goal, str(exc)
+
+
+def _write_outputs(args, result, scene, goal, quiet: bool) -> None:
+    """The --json, --plot and --animate files (OSError propagates)."""
+    if args.json is not None:
+        doc = plan_document(result, scene, samples=args.samples, goal=goal)
+        _write_text(args.json, json.dumps(doc, indent=1, allow_nan=False) + "\n")
+        if not quiet:
+            print(f"json:     {args.json}")
+    if args.plot is not None:
+        _save_plan_figure(result, scene, args.plot)
+        if not quiet:
+            print(f"figure:   {args.plot}")
+    if args.animate is not None:
+        _save_animation(result, scene, args.animate, args.frames)
+        if not quiet:
+            print(f"animation: {args.animate}")
+
+
+def _plan(args) -> int:
+    from . import plan as run_plan
+
+    if not _check_outputs(args):
+        return EXIT_OUTPUT
+    scene = load_scene_arg(args.scene)
+    start, goal, reason = _query(args, scene)
+    crosscheck = _ocp_crosscheck() if args.check_ocp else None     # fail before planning
     result = run_plan(scene, start, goal)
-    if result.status != "optimal" or result.path is None:
+    if result.path is None:
         print("mwr: infeasible: " + " ".join((reason or result.reason or result.status).split()), file=sys.stderr)
         return EXIT_INFEASIBLE
     quiet = args.json == "-"
     if not quiet:
         print("\n".join(_summary(result, scene, start, goal)))
-    code = EXIT_OK
     try:
-        if args.json is not None:
-            doc = plan_document(result, scene, samples=args.samples, goal=goal)
-            _write_text(args.json, json.dumps(doc, indent=1, allow_nan=False) + "\n")
-            if not quiet:
-                print(f"json:     {args.json}")
-        if args.plot is not None:
-            _save_plan_figure(result, scene, args.plot)
-            if not quiet:
-                print(f"figure:   {args.plot}")
-        if args.animate is not None:
-            _save_animation(result, scene, args.animate, args.frames)
-            if not quiet:
-                print(f"animation: {args.animate}")
+        _write_outputs(args, result, scene, goal, quiet)
     except OSError as exc:
         print(f"mwr: error: cannot write {exc.filename or 'output'!r}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_OUTPUT
-    if args.check_ocp:
-        code = _run_crosscheck(crosscheck, result, scene, quiet)
-    return code
+    return _run_crosscheck(crosscheck, result, scene, quiet) if crosscheck is not None else EXIT_OK
 
 
 def _save_plan_figure(result, scene, name: str) -> None:
