@@ -38,6 +38,15 @@ class CrossCheck:
     def phase_gap(self) -> float | None:
         return None if self.phase is None else self.phase["gap"]
 
+    @property
+    def found_cheaper(self) -> bool:
+        """A converged OCP below the graph cost beyond its bound (uniform: discretisation bound; phase: 1e-6
+        relative) — a planner gap."""
+        for u in self.uniform.values():
+            if u["success"] and u["cost"] < self.graph_cost - u["bound"]:
+                return True
+        return bool(self.phase and self.phase["success"] and self.phase["gap"] < -1e-6)
+
     def uniform_gaps(self) -> dict:
         return {N: u["gap"] for N, u in self.uniform.items()}
 
@@ -57,6 +66,7 @@ class CrossCheck:
             L.append("  PMP residuals (worst over arcs/contacts, at the finest grid):")
             for name, (v, tol, ok) in self.pmp_summary.items():
                 L.append(f"    {name:<20} {v:11.3e}  tol {tol:8.1e}  {'pass' if ok else 'FAIL'}")
+        L.append("  cheaper than the graph beyond the bounds: " + ("YES (planner gap)" if self.found_cheaper else "no"))
         if self.jump_points:
             L.append("  jump points: graph vs OCP (finest grid contact ends) and phase OCP")
             for j in self.jump_points:

@@ -22,6 +22,7 @@ def test_crosscheck_single_disc():
     scene, plan = planned("single_disc")
     cc = ocp.crosscheck(plan, scene, N=(200, 400))
     assert cc.graph_cost == plan.cost
+    assert cc.found_cheaper is False
     assert set(cc.uniform) == {200, 400}
     assert all(u["success"] for u in cc.uniform.values())
     assert abs(cc.uniform[400]["gap"]) <= 1e-3
