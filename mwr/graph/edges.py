@@ -66,14 +66,31 @@ def vertex_at(boundary: GrownBoundary, obstacle: int, point, heading: float) -> 
     Returns the vertex and its exact configuration (boundary point, heading kept continuous
     with ``heading``).
     """
-    s, _ = boundary.nearest(np.asarray(point, dtype=float))
-    s = float(s)
+    point = np.asarray(point, dtype=float)
+    s = _s_of_tangent_point(boundary, point, heading)
     tau = float(boundary.heading(s))
     c = 1 if math.cos(heading - tau) > 0 else -1
     p = boundary.point(s)
     th = tau + (0.0 if c == 1 else math.pi)
     th = heading + wrap_angle(th - heading)
     return Vertex(obstacle, round(s, 12), c), (float(p[0]), float(p[1]), th)
+
+
+def _s_of_tangent_point(boundary: GrownBoundary, point: np.ndarray, heading: float) -> float:
+    """Arc length of ``point`` ∈ ∂P where the tangent direction is ``heading`` (mod π).
+
+    The outward normal there is heading ∓ π/2, so ∂P's inverse normal map gives s
+    directly (closed form on arcs, Newton on smooth pieces); on a flat the normal does
+    not fix the point, and the nearest-point map is used.
+    """
+    cands = boundary.s_at_normal(np.array([heading - 0.5 * math.pi, heading + 0.5 * math.pi]))
+    pts = boundary.point(cands)
+    err = np.hypot(*(pts - point).T)
+    i = int(np.argmin(err))
+    if err[i] <= 1e-9 * (1.0 + float(np.max(np.abs(point)))):
+        return float(cands[i])
+    s, _ = boundary.nearest(point)
+    return float(s)
 
 
 def bitangent_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float) -> list[Candidate]:
