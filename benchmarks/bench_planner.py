@@ -1,0 +1,167 @@
+"""The exact planner against OMPL, and how its graph grows with the number of obstacles.
+
+(a) Per shipped scene with a path: our cost and time (``mwr.plan``), OMPL's cost after
+fixed budgets (InformedRRTstar by default, see ``benchmarks/ompl_peer.py``; each run in
+its own subprocess), the ratios OMPL cost / our cost and OMPL time / our time, and a loud
+line for any scene where OMPL found a path cheaper than ours − 1e-6 (a planner bug).
+(b) Scaling on random scenes (``mwr.scenes.generate.random_scene``): graph build time on
+a fresh scene, query time on the built scene, vertex and edge counts per family, and
+the log-log slope of build time against obstacle count. Targets of the issue are printed
+next to the measurements, never asserted.
+
+Run: ``python benchmarks/bench_planner.py [--budget 2 10] [--planner BITstar] [--quick]
+[--skip-ompl] [--skip-scaling]`` (OMPL needs ``pip install -e ".[bench]"``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import mwr                                          # noqa: E402
+from mwr.scenes.generate import random_scene        # noqa: E402
+from ompl_peer import PLANNERS, ompl_available, ompl_plan   # noqa: E402
+
+TOL = 1e-6
+FAMILIES = ("E1", "E2", "E4", "E5", "E6", "E7")
+
+
+def timed_plan(scene, repeat: int):
+    """Cold plan (graph built inside) and the median of ``repeat`` warm queries."""
+    t = time.perf_counter()
+    p = mwr.plan(scene)
+    cold = time.perf_counter() - t
+    warm = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        mwr.plan(scene)
+        warm.append(time.perf_counter() - t)
+    return p, cold, statistics.median(warm) if warm else math.nan
+
+
+def bench_scenes(budgets, planner: str, repeat: int) -> list[str]:
+    print(f"(a) shipped scenes: mwr.plan against OMPL {planner} (budgets {', '.join(f'{b:g} s' for b in budgets)}; "
+          "cost = sum of mwr.free_distance over OMPL's states; time ratio = OMPL budget / our cold time)")
+    head = f"  {'scene':18s} {'ours cost':>11s} {'cold ms':>8s} {'warm ms':>8s}"
+    for b in budgets:
+        head += f" | {'OMPL@' + format(b, 'g') + 's':>11s} {'ratio':>9s} {'t ratio':>8s}"
+    print(head)
+    alarms = []
+    have_ompl = ompl_available()
+    for name in mwr.scenes.names():
+        scene = mwr.scenes.load(name)
+        p, cold, warm = timed_plan(scene, repeat)
+        if p.status != "optimal":
+            print(f"  {name:18s} {p.status}: {p.reason} (skipped)")
+            continue
+        line = f"  {name:18s} {p.cost:11.6f} {cold * 1e3:8.1f} {warm * 1e3:8.1f}"
+        for b in budgets:
+            if not have_ompl:
+                line += f" | {'no ompl':>11s} {'':>9s} {'':>8s}"
+                continue
+            res = ompl_plan(scene, planner, b)
+            if not res.ok:
+                line += f" | {res.status[:11]:>11s} {'':>9s} {'':>8s}"
+                continue
+            flag = "" if res.verified else "!"
+            line += f" | {res.cost:10.6f}{flag or ' '} {res.cost / p.cost:9.6f} {b / cold:8.1f}"
+            if not res.verified:
+                alarms.append(f"{name}: OMPL path at {b:g} s failed the exact re-check (mwr.is_free)")
+            if res.cost < p.cost - TOL:
+                alarms.append(f"{name}: OMPL {planner} at {b:g} s found cost {res.cost:.9f} < ours {p.cost:.9f} "
+                              f"(by {p.cost - res.cost:.3g}){'' if res.verified else ' [unverified path]'}")
+        print(line, flush=True)
+    if not have_ompl:
+        print("  (ompl not importable: OMPL columns skipped)")
+    if alarms:
+        print("  " + "!" * 78)
+        for a in alarms:
+            print(f"  !!! PLANNER BUG? {a}")
+        print("  " + "!" * 78)
+    else:
+        print(f"  OMPL never found a path cheaper than ours − {TOL:g} on these scenes.")
+    return alarms
+
+
+def bench_scaling(sizes, seeds_for, repeat: int) -> None:
+    print()
+    print("(b) scaling on random scenes (random_scene(seed, n)); build = build_graph on a fresh scene, "
+          f"query = median of {repeat} mwr.plan on the built scene (1 for n >= 20); counts kept/candidates, means over seeds")
+    print(f"  {'n':>3s} {'seeds':>5s} {'build ms':>9s} {'query ms':>9s} {'total ms':>9s} {'verts':>6s} {'edges':>6s}  "
+          + "  ".join(f"{f:>13s}" for f in FAMILIES))
+    rows = []
+    for n in sizes:
+        builds, queries, totals, verts, edges = [], [], [], [], []
+        fam = {f: [] for f in FAMILIES}
+        seeds = seeds_for(n)
+        for seed in seeds:
+            scene = random_scene(seed, n)
+            t = time.perf_counter()
+            mwr.build_graph(scene)
+            build = time.perf_counter() - t
+            q = []
+            for _ in range(max(1, repeat if n < 20 else 1)):
+                t = time.perf_counter()
+                p = mwr.plan(scene)
+                q.append(time.perf_counter() - t)
+            query = statistics.median(q)
+            builds.append(build)
+            queries.append(query)
+            totals.append(build + query)
+            verts.append(p.counts.get("vertices", 0))
+            edges.append(p.graph.number_of_edges())
+            for f in FAMILIES:
+                fam[f].append(p.counts.get(f, (0, 0)))
+        mean = statistics.fmean
+        cells = "  ".join(f"{mean(k for _, k in fam[f]):6.0f}/{mean(c for c, _ in fam[f]):<6.0f}" for f in FAMILIES)
+        print(f"  {n:3d} {len(seeds):5d} {mean(builds) * 1e3:9.1f} {mean(queries) * 1e3:9.1f} "
+              f"{mean(totals) * 1e3:9.1f} {mean(verts):6.0f} {mean(edges):6.0f}  {cells}", flush=True)
+        rows.append((n, mean(builds), mean(queries), mean(totals), max(totals), max(queries)))
+    ns = np.array([r[0] for r in rows], dtype=float)
+    tb = np.array([r[1] for r in rows])
+    if len(ns) >= 2:
+        slope, _ = np.polyfit(np.log(ns), np.log(tb), 1)
+        big = ns >= 10
+        tail = (f"; over n >= 10 alone: {np.polyfit(np.log(ns[big]), np.log(tb[big]), 1)[0]:.2f}"
+                if big.sum() >= 2 else "")
+        print(f"  Graph build time grows like n^{slope:.2f} in the obstacle count n (log-log least-squares slope "
+              f"over n = {', '.join(str(int(v)) for v in ns)}{tail}).")
+    for n, _, mq, mt, wt, wq in rows:
+        if n == 10:
+            print(f"  Target, 10 obstacles built and queried < 1 s: measured mean {mt:.3f} s, worst {wt:.3f} s -> "
+                  f"{'met' if wt < 1 else 'NOT met'}.")
+            print(f"  Target, query alone < 100 ms: measured mean {mq * 1e3:.1f} ms, worst {wq * 1e3:.1f} ms -> "
+                  f"{'met' if wq < 0.1 else 'NOT met'}.")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=float, nargs="+", default=None, help="OMPL time budgets in s (default 2 10)")
+    ap.add_argument("--planner", choices=PLANNERS, default="InformedRRTstar")
+    ap.add_argument("--quick", action="store_true", help="one 1 s budget, fewer seeds, no 50-obstacle scenes")
+    ap.add_argument("--repeat", type=int, default=3, help="warm repeats of each query")
+    ap.add_argument("--skip-ompl", action="store_true")
+    ap.add_argument("--skip-scaling", action="store_true")
+    args = ap.parse_args()
+    budgets = args.budget or ([1.0] if args.quick else [2.0, 10.0])
+    print(f"bench_planner: {time.strftime('%Y-%m-%d %H:%M:%S')}, {os.cpu_count()} CPUs visible, "
+          f"python {sys.version.split()[0]}")
+    if not args.skip_ompl:
+        bench_scenes(budgets, args.planner, args.repeat)
+    if not args.skip_scaling:
+        if args.quick:
+            bench_scaling([2, 5, 10, 20], lambda n: [0, 1], max(1, args.repeat // 2))
+        else:
+            bench_scaling([2, 5, 10, 20, 50], lambda n: [0] if n >= 50 else [0, 1, 2], args.repeat)
+
+
+if __name__ == "__main__":
+    main()
