@@ -431,13 +431,12 @@ def _ocp_crosscheck():
 def _ocp_found_cheaper(report) -> bool:
     """Whether an OCP of the cross-check found a path cheaper than the plan beyond its own error bound.
 
-    Reads ``ocp.CrossCheck``: relative gaps (ocp − graph)/graph of the uniform grids,
+    ``ocp.CrossCheck.found_cheaper`` when the report has it; otherwise from its relative gaps (ocp − graph)/graph of the uniform grids,
     each with its discretisation bound, and of the phase-structured OCP (switch times
     exact, so only a rounding-level gap is allowed).
     """
-    for attr in ("agree", "agrees", "ok", "passed"):
-        if isinstance(getattr(report, attr, None), bool):
-            return not getattr(report, attr)
+    if isinstance(getattr(report, "found_cheaper", None), bool):      # ocp.CrossCheck states it itself
+        return report.found_cheaper
     graph_cost = float(getattr(report, "graph_cost", float("nan")))
     for u in (getattr(report, "uniform", None) or {}).values():
         if u.get("success") and graph_cost > 0 and u["gap"] < -u.get("bound", 0.0) / graph_cost - 1e-9:
