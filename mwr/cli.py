@@ -431,9 +431,10 @@ def _ocp_crosscheck():
 def _ocp_found_cheaper(report) -> bool:
     """Whether an OCP of the cross-check found a path cheaper than the plan beyond its own error bound.
 
-    ``ocp.CrossCheck.found_cheaper`` when the report has it; otherwise from its relative gaps (ocp − graph)/graph of the uniform grids,
-    each with its discretisation bound, and of the phase-structured OCP (switch times
-    exact, so only a rounding-level gap is allowed).
+    ``ocp.CrossCheck.found_cheaper`` when the report has it; otherwise from its relative
+    gaps (ocp − graph)/graph: of the converged uniform grids, each against its
+    discretisation bound, and of the phase-structured OCP (switch times exact, so only a
+    rounding-level gap is allowed).
     """
     if isinstance(getattr(report, "found_cheaper", None), bool):      # ocp.CrossCheck states it itself
         return report.found_cheaper
