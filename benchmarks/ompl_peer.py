@@ -88,8 +88,24 @@ def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, se
     ss = og.SimpleSetup(sp)
     si = ss.getSpaceInformation()
 
+    # Bounding discs (centre c, outer R, inner ρ: |p−c| − R ≤ sd(p) ≤ |p−c| − ρ) decide most points
+    # without the exact signed distance, which is slow for smooth shapes (ellipses: ms per batch).
+    # The answer is that of scene.clearance(p) >= margin, only computed faster.
+    from mwr.collision import _bounding
+    discs = [_bounding(o) for o in scene.obstacles]
+
+    def clear(pts: np.ndarray) -> bool:
+        for o, (c, outer, inner) in zip(scene.obstacles, discs):
+            d = np.hypot(pts[:, 0] - c[0], pts[:, 1] - c[1])
+            if np.any(d - inner - r < margin):
+                return False
+            near = d - outer - r < margin
+            if np.any(near) and np.min(np.asarray(o.signed_distance(pts[near]), dtype=float)) - r < margin:
+                return False
+        return True
+
     def valid(s) -> bool:
-        return bool(scene.clearance(np.array([s.getX(), s.getY()])) >= margin)
+        return clear(np.array([[s.getX(), s.getY()]]))
 
     def motion_free(qa, qb) -> bool:
         path = mwr.shortest_free_path(qa, qb, b)
@@ -97,7 +113,7 @@ def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, se
             return True
         n = max(2, int(math.ceil(path.cost / step)) + 1)
         pts = np.vstack([path.state_at_cost(np.linspace(0.0, path.cost, n)), path.junctions])
-        return bool(np.min(scene.clearance(pts[:, :2])) >= margin)
+        return clear(pts[:, :2])
 
     class Validator(ob.MotionValidator):
         def checkMotion(self, s1, s2):            # noqa: N802 (OMPL's name)
