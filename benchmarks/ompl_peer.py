@@ -53,6 +53,7 @@ class PeerResult:
     wall: float                     # wall time of the whole call, subprocess start included
     planner: str
     budget: float
+    states_xyt: tuple = ()          # the path's states (x, y, θ), for re-checking a surprising answer
 
 
 def _wrap(theta: float) -> float:
@@ -167,7 +168,7 @@ def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, se
     whole = mwr.Path(tuple(q[0]), (), b)
     for a, c in zip(q[:-1], q[1:]):
         whole = whole.concatenate(mwr.shortest_free_path(tuple(a), tuple(c), b), tol=1e-6)
-    out.update(ok=True, cost=cost, ompl_cost=ompl_cost, states=len(q),
+    out.update(ok=True, cost=cost, ompl_cost=ompl_cost, states=len(q), states_xyt=[tuple(map(float, x)) for x in q],
                verified=bool(mwr.is_free(whole, scene.obstacles, r)))
     return out
 
@@ -213,7 +214,7 @@ def ompl_plan(scene, planner: str = "InformedRRTstar", budget: float = 2.0, *, s
     return PeerResult(ok=bool(res.get("ok", False)), cost=res.get("cost"), ompl_cost=res.get("ompl_cost"),
                       verified=bool(res.get("verified", False)), states=int(res.get("states", 0)),
                       status=str(res.get("status")), time=float(res.get("time", math.nan)), wall=wall,
-                      planner=planner, budget=float(budget))
+                      planner=planner, budget=float(budget), states_xyt=tuple(res.get("states_xyt", ())))
 
 
 def ompl_available() -> bool:
