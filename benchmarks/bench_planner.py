@@ -47,6 +47,15 @@ def timed_plan(scene, repeat: int):
     return p, cold, statistics.median(warm) if warm else math.nan
 
 
+def reference_note(scene) -> str:
+    """The brute-force reference planner's cost, as a second opinion on an alarm."""
+    try:
+        ref = mwr.plan_reference(scene)
+        return f"; reference planner (mwr.plan_reference) cost {ref.cost:.9f}"
+    except Exception as e:                          # a second opinion only
+        return f"; reference planner failed: {type(e).__name__}: {e}"
+
+
 def bench_scenes(budgets, planner: str, repeat: int) -> list[str]:
     print(f"(a) shipped scenes: mwr.plan against OMPL {planner} (budgets {', '.join(f'{b:g} s' for b in budgets)}; "
           "cost = sum of mwr.free_distance over OMPL's states; time ratio = OMPL budget / our cold time)")
@@ -77,7 +86,8 @@ def bench_scenes(budgets, planner: str, repeat: int) -> list[str]:
                 alarms.append(f"{name}: OMPL path at {b:g} s failed the exact re-check (mwr.is_free)")
             if res.cost < p.cost - TOL:
                 alarms.append(f"{name}: OMPL {planner} at {b:g} s found cost {res.cost:.9f} < ours {p.cost:.9f} "
-                              f"(by {p.cost - res.cost:.3g}){'' if res.verified else ' [unverified path]'}")
+                              f"(by {p.cost - res.cost:.3g}){'' if res.verified else ' [unverified path]'}"
+                              f"{reference_note(scene)}")
         print(line, flush=True)
     if not have_ompl:
         print("  (ompl not importable: OMPL columns skipped)")
