@@ -13,8 +13,10 @@ On every **free arc** (a maximal run of intervals with no node or half-step in c
 
 At every **contact** with ∂P_j (a run of nodes with m_j ≤ CONTACT_TOL: a boundary piece
 if it spans more than one node, else a touch), at its first and last node (the jump
-points): Lemma 3 heading tangent (error modulo π against mwr's tangent at the nearest
-boundary point), Lemma 4 λ3 = 0, Lemma 2 φ1 = φ2 = ±1 — or, when the solution is loose
+points): Lemma 1 λ continuous (no point-mass jump: the adjacent steps of λ stay at the
+rate of a constraint density, ≤ 2·2/r per unit time), Lemma 3 heading tangent (error
+modulo π against mwr's tangent at the nearest boundary point), Lemma 4 λ3 = 0, Lemma 2
+φ1 = φ2 = ±1 — or, when the solution is loose
 (|(c1, c2)| small on every free arc), Lemmas 5–6: φ1 = −φ2 = ±1 there.
 
 The graph's analytic constants (mwr.extremal of each free piece of the plan, with the
@@ -250,6 +252,14 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
                 where = f"obst {obs} node {node} {side}"
                 checks.append(Check("heading tangent", where, terr, tol["heading tangent"]))
                 lam_n = lam[node - 1]
+                # Lemma 1 (λ continuous at a jump point): the steps of λ next to the node stay at the rate a
+                # path-constraint *density* gives ((λ1, λ2) of norm 2 turning with the heading, |κ| ≤ 1/r),
+                # no point-mass jump: max |Δλ|/Δt over the two adjacent steps ≤ 2·(2/r).
+                ln = cs.lam_nodes
+                steps = [np.linalg.norm(ln[i + 1] - ln[i]) for i in (node - 1, node) if 1 <= i < N]
+                if steps:
+                    checks.append(Check("lambda continuous", where, float(max(steps)) / res.dt,
+                                        4.0 / scene.robot.r))
                 # φ of the free interval adjoining the jump point
                 kk = node - 1 if side == "entry" else min(node, N - 1)
                 p1, p2 = phi[kk]
