@@ -110,7 +110,7 @@ def crosscheck(plan, scene, *, N=(200, 400), time_factor: float = 1.25, ipopt_op
         rep = pmp_report(finest, path)
         out.pmp = rep
         for c in rep.checks:
-            v, tol, ok = out.pmp_summary.get(c.name, (-math.inf, c.tol, True))
+            v, _, ok = out.pmp_summary.get(c.name, (-math.inf, c.tol, True))
             out.pmp_summary[c.name] = (max(v, c.value), c.tol, ok and c.passed)
     ocp_pts = []
     if rep is not None:

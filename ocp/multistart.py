@@ -81,7 +81,7 @@ def graph_alternatives(plan, k: int = 3) -> list:
                 piece = data["path"] if data["tail"] == a else data["path"].reversed()
                 path = path.concatenate(piece, tol=1e-9)
             out.append(path.simplified(tol=0.0))
-    except (nx.NetworkXNoPath, nx.NetworkXException, Exception):      # noqa: BLE001 - alternatives are optional
+    except (nx.NetworkXException, ValueError, KeyError):      # alternatives are optional (IncompatiblePaths is a ValueError)
         pass
     return out
 
@@ -113,10 +113,7 @@ def multistart(scene, plan, *, n_seeds: int = 10, N: int = 200, time_factor: flo
     b, r = scene.robot.b, scene.robot.r
     alts = graph_alternatives(plan, alternatives)
     q0, q1 = path.start, tuple(path.junctions[-1])
-    try:
-        rs = shortest_free_path(q0, q1, b)
-    except Exception:                                        # noqa: BLE001
-        rs = None
+    rs = shortest_free_path(q0, q1, b)
     paths = [("graph path", path)] + [(f"graph alternative {i + 1} ({p.cost:.6g})", p) for i, p in enumerate(alts)]
     if rs is not None and rs.segments:
         paths.append(("RS free path", rs))

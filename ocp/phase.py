@@ -136,21 +136,20 @@ class _BoundaryEnd:
             a = ca.SX.sym("a")
             hf = ca.Function("h", [a], [h(a)])
             dh = ca.Function("dh", [a], [ca.jacobian(h(a), a)])
-            nu_ref_true = nu_ref
             hv, dhv = hf(v), dh(v)
             p = ca.vertcat(hv * ca.cos(v) - dhv * ca.sin(v) + r * ca.cos(v),
                            hv * ca.sin(v) + dhv * ca.cos(v) + r * ca.sin(v))
             self.point = p
-            half = 0.5 * (v - nu_ref_true)
-            mid = 0.5 * (v + nu_ref_true)
+            half = 0.5 * (v - nu_ref)
+            mid = 0.5 * (v + nu_ref)
             integral = half * sum(float(wi) * hf(mid + half * float(xi)) for xi, wi in zip(_GL_X, _GL_W))
-            self.ds = dhv - float(dh(nu_ref_true)) + integral + r * (v - nu_ref_true)
-            base = nu_ref_true + 0.5 * math.pi + offset
+            self.ds = dhv - float(dh(nu_ref)) + integral + r * (v - nu_ref)
+            base = nu_ref + 0.5 * math.pi + offset
             k = round((heading_ref - base) / (2 * math.pi))
             self.heading = v + 0.5 * math.pi + offset + 2 * math.pi * k
-            self.x0 = nu_ref_true
+            self.x0 = nu_ref
             # the seed point from the symbolic form should be the boundary's own
-            gap = float(np.max(np.abs(np.array(ca.Function("p", [v], [p])(nu_ref_true)).ravel() - p_ref)))
+            gap = float(np.max(np.abs(np.array(ca.Function("p", [v], [p])(nu_ref)).ravel() - p_ref)))
             if gap > 1e-7 * max(1.0, float(np.max(np.abs(p_ref)))):
                 raise OcpInputError(name, f"seed position on the boundary is not reproduced by the support form "
                                           f"(gap {gap:.3g})")
@@ -297,8 +296,7 @@ class PhaseOCP:
         for k, ph in enumerate(self.phases):
             if ph["kind"] == "B":
                 seg = ph["segment"]
-                ent_v, ext_v = wv[idx], wv[idx + 1]
-                idx += 2
+                idx += 2                                # entry and exit variables
                 dsv = float(self._ds[ib](wv))
                 ib += 1
                 s0 = seg.s0 + float(ca.Function("e", [self.w], [ph["enter"].ds])(wv))
@@ -309,7 +307,6 @@ class PhaseOCP:
                 except Exception:                       # noqa: BLE001 - a degenerate piece: report without it
                     durations.append(float("nan"))
                 contacts.append((ph["obstacle"], tuple(states[:2, k]), tuple(states[:2, k + 1])))
-                _ = (ent_v, ext_v)
             else:
                 tau = float(wv[idx])
                 idx += 1

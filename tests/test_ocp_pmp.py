@@ -21,7 +21,7 @@ def solved(name, N=400):
 
 def test_costate_convention_lambda_is_plus_two_mu():
     """λ = +2μ needs no rescaling (scale 1) and gives H = 0; the opposite sign does not give max|φ| = 1 with H = 0."""
-    scene, plan, res = solved("single_disc")
+    _, _, res = solved("single_disc")
     cs = ocp.costates(res, normalise=False)
     assert abs(np.max(np.abs(cs.phi[cs.free])) - 1.0) <= 1e-5
     assert np.max(np.abs(cs.H[cs.free])) <= 1e-5
@@ -33,7 +33,7 @@ def test_costate_convention_lambda_is_plus_two_mu():
 
 def test_costates_on_the_bitangent_point_along_the_straight():
     """On a straight bitangent (λ1, λ2) has norm 2 and the direction of travel (MATH.md §7)."""
-    scene, plan, res = solved("two_discs")
+    _, plan, res = solved("two_discs")
     rep = ocp.pmp_report(res, plan.path)
     straight = [a for a in rep.free_arcs if a.graph_piece and a.graph_piece.startswith("S") and " " not in a.graph_piece]
     assert straight
@@ -46,7 +46,7 @@ def test_costates_on_the_bitangent_point_along_the_straight():
 
 @pytest.mark.parametrize("name", ["single_disc", "two_discs"])
 def test_pmp_report_passes_and_matches_graph_constants(name):
-    scene, plan, res = solved(name)
+    _, plan, res = solved(name)
     rep = ocp.pmp_report(res, plan.path)
     assert rep.passed, rep.table()
     compared = [a for a in rep.free_arcs if a.c_graph is not None]
@@ -60,7 +60,7 @@ def test_pmp_report_passes_and_matches_graph_constants(name):
 @pytest.mark.parametrize("name", ["fig3_bitangents", "mixed_shapes", "polygons", "slalom", "enclosed_start",
                                   "narrow_passage", "free_space", "cluttered"])
 def test_pmp_report_more_scenes(name):
-    scene, plan, res = solved(name)
+    _, plan, res = solved(name)
     rep = ocp.pmp_report(res, plan.path)
     assert rep.passed, rep.table()
     for a in rep.free_arcs:
