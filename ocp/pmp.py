@@ -57,8 +57,11 @@ TOLERANCES = {
 
 ON_BOUNDARY_TOL = 1e-4
 """A free arc whose every node is within this clearance of one ∂P_j runs along an edge of ∂P_j
-(a flat of a grown polygon, where the boundary constraint is not binding): it belongs to a
-graph boundary piece and has no analytic constants of its own."""
+(a flat of a grown polygon, where the boundary constraint is nearly but not exactly binding):
+it belongs to a graph boundary piece and has no analytic constants of its own. There the
+boundary-piece conditions are checked along the run (heading tangent, λ3 = 0, φ1 = φ2 = ±1)
+instead of constant λ1, λ2: off the edge by 1e-5 the cost is flat to second order, and IPOPT
+stops with (λ1, λ2) still turning by ~2e-4 (mixed_shapes, N = 400)."""
 
 
 @dataclass(frozen=True)
@@ -185,16 +188,23 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
         a0, a1 = k0 + trim, k1 - trim
         checks = []
         where = f"arc {k0}-{k1}"
+        on_boundary = None
+        if scene.obstacles:
+            mm = np.array([scene.grown(j).signed_distance(X[k0:k1 + 2, :2]) for j in range(len(scene.obstacles))])
+            jmin = int(np.argmin(np.max(mm, axis=1)))
+            if float(np.max(mm[jmin])) <= ON_BOUNDARY_TOL:
+                on_boundary = jmin
         if a1 - a0 + 1 >= 3:
             L = lam[a0:a1 + 1]
             qn = X[a0 + 1:a1 + 2]
             c1, c2 = float(np.median(L[:, 0])), float(np.median(L[:, 1]))
             c3 = float(np.median(L[:, 2] - c1 * qn[:, 1] + c2 * qn[:, 0]))
-            checks.append(Check("lambda12 const", where, float(np.max(np.abs(L[:, :2] - [c1, c2]))),
-                                tol["lambda12 const"]))
-            checks.append(Check("lambda3 affine", where,
-                                float(np.max(np.abs(L[:, 2] - (c1 * qn[:, 1] - c2 * qn[:, 0] + c3)))),
-                                tol["lambda3 affine"]))
+            if on_boundary is None:
+                checks.append(Check("lambda12 const", where, float(np.max(np.abs(L[:, :2] - [c1, c2]))),
+                                    tol["lambda12 const"]))
+                checks.append(Check("lambda3 affine", where,
+                                    float(np.max(np.abs(L[:, 2] - (c1 * qn[:, 1] - c2 * qn[:, 0] + c3)))),
+                                    tol["lambda3 affine"]))
         else:
             c1 = c2 = c3 = float("nan")
         sl = slice(k0, k1 + 1)
@@ -211,14 +221,18 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
                 viol = max(viol, float(np.max(np.abs(u[idle]))))
         checks.append(Check("control law (24)", where, viol, tol["control law (24)"]))
         c_graph = c_err = label = None
-        on_boundary = None
-        if scene.obstacles:
-            mm = np.array([scene.grown(j).signed_distance(X[k0:k1 + 2, :2]) for j in range(len(scene.obstacles))])
-            jmin = int(np.argmin(np.max(mm, axis=1)))
-            if float(np.max(mm[jmin])) <= ON_BOUNDARY_TOL:
-                on_boundary = jmin
         if on_boundary is not None:
             label = f"free run along an edge of ∂P_{on_boundary} (inside a graph boundary piece)"
+            # the boundary-piece conditions (Lemmas 2-4) along the run instead of constant λ1, λ2
+            g = scene.grown(on_boundary)
+            s_run, _ = g.nearest(X[k0:k1 + 2, :2])
+            terr = np.abs(np.remainder(X[k0:k1 + 2, 2] - g.heading(s_run) + 0.5 * math.pi, math.pi) - 0.5 * math.pi)
+            checks.append(Check("heading tangent", where + " (edge)", float(np.max(terr)), tol["heading tangent"]))
+            checks.append(Check("lambda3=0", where + " (edge)", float(np.max(np.abs(lam[sl, 2]))), tol["lambda3=0"]))
+            pr = phi[sl]
+            checks.append(Check("phi1=phi2=±1", where + " (edge)",
+                                float(np.max(np.r_[np.abs(pr[:, 0] - pr[:, 1]), np.abs(np.abs(pr) - 1).ravel()])),
+                                tol["phi1=phi2=±1"]))
         elif pieces and np.isfinite(c1):
             mid = X[(a0 + a1) // 2 + 1, :2]
             d = [float(np.min(np.hypot(*(pts[:, :2] - mid).T))) for _, _, pts in pieces]
