@@ -1,8 +1,9 @@
 """The exact planner: the nonholonomic visibility graph and its shortest path (MATH.md §5–6).
 
-``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges` and
-:mod:`mwr.graph.jumps` — vertices on the grown obstacles' boundaries with tangent
-headings, edges that are free motions (E1, E2, E5, E6, E7) or boundary arcs (E4) —
+``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges`,
+:mod:`mwr.graph.equal_angle` and :mod:`mwr.graph.jumps` — vertices on the grown
+obstacles' boundaries with tangent headings, edges that are free motions (E1, E2, E3,
+E5, E6, E7) or boundary arcs (E4) —
 keeps the candidates that the exact collision check of :mod:`mwr.collision` passes, and
 runs Dijkstra (networkx). The query is searched twice: first with the closed-form
 families (E5 of the form ``C S``), whose cost ``ub`` bounds the answer; then the generic
@@ -15,10 +16,10 @@ obstacles being disjoint, farther than r from every other O_i), the end equal to
 goal, the cost equal to the sum of the segment costs.
 
 Completeness: every path of the graph is feasible, so the answer is an upper bound of
-the optimum; it is the optimum when the graph holds the optimal path's edges. Missing
-(stated in :mod:`mwr.graph.edges`): E3, the equal-angle swing edges between two
-boundaries (seed Fig. 4), and any departure/arrival whose jump point is not bracketed
-by the E5 grid. A plan whose jump points violate the Lemmas of MATH.md §5 is proved
+the optimum; it is the optimum when the graph holds the optimal path's edges. Known
+gaps: a departure/arrival or an E3 root that the grids do not bracket (stated in
+:mod:`mwr.graph.jumps` and :mod:`mwr.graph.equal_angle`), E3 with more than two arches,
+and arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps). A plan whose jump points violate the Lemmas of MATH.md §5 is proved
 suboptimal by that (PMP is necessary); the test suite checks the Lemmas on every plan
 and compares with the brute-force reference planner and the OCP.
 """
@@ -39,6 +40,7 @@ from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, direct_edges, reversal_edges,
                           terminal_edges)
+from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import terminal_jump_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
@@ -70,7 +72,7 @@ class Plan:
     """The result of :func:`plan` (like scipy's OptimizeResult: everything worth inspecting).
 
     ``status`` "optimal" means the shortest path of the graph that was built; while edge
-    family E3 is missing (module docstring) it can exceed the true optimum — check
+    families are missing (module docstring) it can exceed the true optimum — check
     :attr:`jump_points` against the Lemmas (MATH.md §5) to see whether it is an extremal.
     """
 
@@ -90,7 +92,7 @@ class Plan:
 
 @dataclass(frozen=True)
 class SceneGraph:
-    """The scene-only part of the graph: boundary vertices and free E1/E2 edges."""
+    """The scene-only part of the graph: boundary vertices and free E1/E2/E3 edges."""
 
     scene: Scene
     candidates: tuple[Candidate, ...]
@@ -131,7 +133,7 @@ _CACHE: dict = {}
 
 
 def build_graph(scene: Scene) -> SceneGraph:
-    """The scene part of the graph (cached per scene): E1 bitangents and E2 reversals that are free."""
+    """The scene part of the graph (cached per scene): the free E1 bitangents, E2 reversals and E3 arches."""
     if not isinstance(scene, Scene):
         raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
     key = id(scene)
@@ -141,13 +143,15 @@ def build_graph(scene: Scene) -> SceneGraph:
     t0 = time.perf_counter()
     b = scene.robot.b
     n = len(scene.obstacles)
-    e1, e2_groups = [], []
+    e1, e2_groups, e3 = [], [], []
     for j in range(n):
         for k in range(j + 1, n):
             e1 += bitangent_edges(j, scene.grown(j), k, scene.grown(k), b)
             e2_groups += reversal_edges(j, scene.grown(j), k, scene.grown(k), b)
+            e3 += equal_angle_edges(j, scene.grown(j), k, scene.grown(k), b)
     t1 = time.perf_counter()
     keep = [c for c, ok in zip(e1, _free_mask(e1, scene)) if ok]
+    keep += [c for c, ok in zip(e3, _free_mask(e3, scene)) if ok]
     flat = [c for g in e2_groups for c in g]
     ok2 = _free_mask(flat, scene)
     i = 0
@@ -160,7 +164,8 @@ def build_graph(scene: Scene) -> SceneGraph:
                 break
         i += len(g)
     t2 = time.perf_counter()
-    counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept)}
+    counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept),
+              "E3": (len(e3), sum(c.family == "E3" for c in keep))}
     sg = SceneGraph(scene, tuple(keep), counts, {"tangents": t1 - t0, "collision": t2 - t1})
     if len(_CACHE) > 32:
         _CACHE.clear()

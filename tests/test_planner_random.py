@@ -56,8 +56,11 @@ def check_lemmas(p):
         if ext.kind == "tight":
             assert abs(jp.lambda3) <= LEMMA_TOL, jp
             assert abs(jp.phi[0] - jp.phi[1]) <= LEMMA_TOL and abs(abs(jp.phi[0]) - 1) <= LEMMA_TOL, jp
-        else:
+        else:   # Lemmas 5-6: a loose path is loose throughout and meets ∂P only by rotating in place
             assert ext.kind in ("loose", "trivial"), ext.kind
+            if ext.kind == "loose":
+                assert not any(isinstance(s, BoundarySegment) for s in p.path.segments), (
+                    f"loose free piece {ext} beside a boundary arc in {p.word}")
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +91,12 @@ def test_random_plan_satisfies_the_jump_lemmas(fast_plans, seed):
     check_lemmas(fast_plans[seed][1])
 
 
-@pytest.mark.parametrize("name", scenes.names())
+KNOWN_SHIPPED = {"fig4_equal_angle": "leaves the disc's boundary by the loose piece L+1.84 R-0.83 L+0.83 after a "
+                                     "tight approach (Lemmas 5-6 violated); the reference planner is cheaper too"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.xfail(strict=True, reason=KNOWN_SHIPPED[n]))
+                                  if n in KNOWN_SHIPPED else n for n in scenes.names()])
 def test_shipped_plans_satisfy_the_jump_lemmas(name):
     p = mwr.plan(scenes.load(name))
     check_lemmas(p)

@@ -133,17 +133,23 @@ class GrownBoundary:
         s_lo, s_hi = edge_s[j], edge_s[j + 1]
         t = lo + (hi - lo) * np.clip((s - s_lo) / np.where(s_hi > s_lo, s_hi - s_lo, 1.0), 0, 1)
         tol = 1e-13 * (1 + self.length)
+        shape = np.shape(t)
+        todo = np.arange(t.size)                 # iterate only on the points not yet converged
+        t, lo, hi, s = (np.array(v, dtype=float).ravel() for v in (t, lo, hi, np.broadcast_to(s, shape)))
         for _ in range(100):
-            f = self._curve_s(p, t) - s
+            tt = t[todo]
+            f = self._curve_s(p, tt) - s[todo]
             done = np.abs(f) <= tol
             if np.all(done):
                 break
-            lo = np.where(f < 0, t, lo)
-            hi = np.where(f < 0, hi, t)
-            rate = self.shape.support(t) + self.shape.support_dd(t) + self.r
-            step = t - f / rate
-            t = np.where(done, t, np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi)))
-        return t
+            tt, f, idx = tt[~done], f[~done], todo[~done]
+            lo[idx] = np.where(f < 0, tt, lo[idx])
+            hi[idx] = np.where(f < 0, hi[idx], tt)
+            rate = self.shape.support(tt) + self.shape.support_dd(tt) + self.r
+            step = tt - f / rate
+            t[idx] = np.where((step > lo[idx]) & (step < hi[idx]), step, 0.5 * (lo[idx] + hi[idx]))
+            todo = idx
+        return t.reshape(shape)
 
     # --- evaluation by arc length ---------------------------------------------------------
     def _locate(self, s):
@@ -181,6 +187,21 @@ class GrownBoundary:
             th = self._curve_theta(p, s)
             return self.shape.support_point(th) + self.r * unit(th)
         return self._per_piece(s, (2,), point)
+
+    def pose(self, s) -> np.ndarray:
+        """(..., 3): point and CCW tangent heading at s together (one inversion θ(s) on smooth pieces)."""
+        def pose(p, ds, s):
+            if p.kind == "arc":
+                th = p.n0 + ds / p.radius
+                xy = np.asarray(p.center) + p.radius * unit(th)
+            elif p.kind == "flat":
+                th = np.full(ds.shape, p.n0)
+                xy = np.asarray(p.center) + ds[:, None] * np.asarray(p.direction)
+            else:
+                th = self._curve_theta(p, s)
+                xy = self.shape.support_point(th) + self.r * unit(th)
+            return np.column_stack([xy, th + 0.5 * math.pi])
+        return self._per_piece(s, (3,), pose)
 
     def heading(self, s) -> np.ndarray:
         """CCW tangent heading θ(s) + π/2 at arc length s."""

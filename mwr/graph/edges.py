@@ -12,10 +12,8 @@ placement between them can be missed), E4 boundary edges, E5 start/goal edges of
 form ``C S`` (a swing about either wheel, then a straight on a common tangent of the
 swing circle and ∂P_j; swings of both senses) here and every other arrival shape in
 :mod:`mwr.graph.jumps` (first variation over all 44 RS candidates), E6 every RS word
-start→goal, E7 loose members with leads 0, |Δθ|/2. Not yet implemented: E3
-equal-angle swing edges between two boundaries (a first-variation search over pairs
-of boundary points was tried and found none on the seed's Fig. 4 scene, at ~1 s per
-close pair; see the closing note of issue 4).
+start→goal, E7 loose members with leads 0, |Δθ|/2. E3, the equal-angle swing edges
+between two boundaries, is in :mod:`mwr.graph.equal_angle`.
 """
 
 from __future__ import annotations

@@ -17,7 +17,10 @@ Approximate, stated: the minima are *bracketed* on a grid of spacing ≤ b/8 alo
 (two minima of one g_σ closer than that can merge, and a minimum whose basin is
 narrower than the grid is missed) and *refined* by golden-section search to a bracket
 of 1e-7·(1 + |∂P|); on a smooth minimum the cost error is then ~1e-14 (quadratic in
-the position error) and the jump conditions hold to ~1e-7. Minima at a discontinuity
+the position error) and the jump conditions hold to ~1e-7. A minimum on a kink of F_w
+(one of the word's segments passing through zero, e.g. the ``C S`` arrival inside the
+``C S C`` word) is then moved onto the kink by bisection on that segment's amount, to
+rounding. Minima at a discontinuity
 of F_w (its formula's angle wrapping) are rejected. A touch point (a free piece
 through a jump point with no boundary travel) is a one-sided minimum of both g_+ and
 g_−, which the grid need not bracket; it is reached through two nearby vertices
@@ -47,10 +50,10 @@ def boundary_grid(bj: GrownBoundary, b: float, per_b: int = 8, minimum: int = 64
 
 def boundary_configs(bj: GrownBoundary, s, c: int) -> np.ndarray:
     """(n, 3) configurations (γ(s), τ(s)) for c = +1 or (γ(s), τ(s) + π) for c = −1."""
-    s = np.atleast_1d(np.asarray(s, dtype=float))
-    p = bj.point(s)
-    th = bj.heading(s) + (0.0 if c == 1 else math.pi)
-    return np.column_stack([p, th])
+    out = bj.pose(np.atleast_1d(np.asarray(s, dtype=float)))
+    if c != 1:
+        out[:, 2] += math.pi
+    return out
 
 
 def _costs_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray:
@@ -62,6 +65,53 @@ def _costs_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray
             m = index == w
             amounts = _evaluate(_NumpyOps, CANDIDATES[w], x[m], y[m], phi[m])
             out[m] = b * sum(np.abs(a) for a in amounts)
+    return out
+
+
+def _amounts_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray:
+    """(m, 5) unit-radius segment amounts of candidate ``index[i]`` to ``configs[i]`` (NaN-padded)."""
+    x, y, phi = to_local(np.asarray(q, dtype=float)[None, :], configs, b)
+    out = np.full((len(index), 5), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for w in np.unique(index):
+            m = index == w
+            for col, a in enumerate(_evaluate(_NumpyOps, CANDIDATES[w], x[m], y[m], phi[m])):
+                out[m, col] = a
+    return out
+
+
+def _snap_kinks(star: np.ndarray, w: np.ndarray, q, bj: GrownBoundary, c: int, b: float, h: float) -> np.ndarray:
+    """Move minima that sit on a kink of F_w (a segment passing through zero) onto the kink exactly.
+
+    Golden section can leave such a minimum off the kink with a tiny segment (g is flat
+    there to second order when the neighbouring segment takes over the motion); the kink
+    is the root of that segment's amount, found by bisection on a bracket of ±100× the
+    sliver (at least 1e-6·(1 + |∂P|), at most half a grid step) to the rounding level,
+    so the path loses the segment instead of keeping a sliver.
+    """
+    amounts = _amounts_of(w, q, boundary_configs(bj, star, c), b)
+    col = np.nanargmin(np.where(np.isnan(amounts), np.inf, np.abs(amounts)), axis=1)
+    rows = np.arange(len(star))
+    tiny = np.abs(amounts[rows, col]) < 1e-4
+    if not np.any(tiny):
+        return star
+    sel = np.nonzero(tiny)[0]
+    delta = np.clip(100.0 * b * np.abs(amounts[sel, col[sel]]), 1e-6 * (1.0 + bj.length), 0.5 * h)
+
+    def f(x):
+        return _amounts_of(w[sel], q, boundary_configs(bj, x, c), b)[np.arange(len(sel)), col[sel]]
+
+    lo, hi = star[sel] - delta, star[sel] + delta
+    flo, fhi = f(lo), f(hi)
+    ok = np.sign(flo) * np.sign(fhi) < 0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        fm = f(mid)
+        left = np.sign(fm) == np.sign(flo)
+        lo, flo = np.where(left, mid, lo), np.where(left, fm, flo)
+        hi = np.where(left, hi, mid)
+    out = star.copy()
+    out[sel[ok]] = 0.5 * (lo + hi)[ok]
     return out
 
 
@@ -123,7 +173,7 @@ def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, ot
         def g(x, w=w, sigma=sigma, base=base, c=c):
             return _costs_of(w, q, boundary_configs(bj, x, c), b) - sigma * (x - base)
 
-        star = _golden_min(g, base - h, base + h, tol)
+        star = _snap_kinks(_golden_min(g, base - h, base + h, tol), w, q, bj, c, b, h)
         g0 = g(star)
         eps = 1e-7 * (1.0 + bj.length)
         jump = np.maximum(np.abs(g(star + eps) - g0), np.abs(g(star - eps) - g0))
@@ -131,7 +181,7 @@ def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, ot
         for sk, wk in zip(star[inside], w[inside]):
             sk = float(sk % bj.length)
             cfg = boundary_configs(bj, sk, c)[0]
-            path = candidate_path(int(wk), q, cfg, b).simplified(tol=0.0)
+            path = candidate_path(int(wk), q, cfg, b).simplified(tol=1e-12 * b)
             key = (c, round(sk * 1e6 / b), tuple((g.kind, round(g.amount * 1e6)) for g in path.segments
                                                  if abs(g.amount) > 1e-9))
             old = found.get(key)
