@@ -26,9 +26,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-import mwr                                          # noqa: E402
-from mwr.scenes.generate import random_scene        # noqa: E402
-from ompl_peer import PLANNERS, ompl_available, ompl_plan   # noqa: E402
+from ompl_peer import PLANNERS, ompl_available, ompl_plan
+
+import mwr
+from mwr.scenes.generate import random_scene
 
 TOL = 1e-6
 FAMILIES = ("E1", "E2", "E4", "E5", "E6", "E7")
@@ -52,7 +53,7 @@ def reference_note(scene) -> str:
     try:
         ref = mwr.plan_reference(scene)
         return f"; reference planner (mwr.plan_reference) cost {ref.cost:.9f}"
-    except Exception as e:                          # a second opinion only
+    except mwr.MwrError as e:                       # a second opinion only
         return f"; reference planner failed: {type(e).__name__}: {e}"
 
 

@@ -28,6 +28,7 @@ planner that ignores its time limit cannot take the caller down; the child ends 
 
 from __future__ import annotations
 
+import itertools
 import math
 import multiprocessing as mp
 import os
@@ -64,7 +65,9 @@ def _wrap(theta: float) -> float:
 
 def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, seed: int | None) -> dict:
     """The body of the child process: one OMPL planning run, returned as a plain dict."""
-    from ompl import base as ob, geometric as og, util as ou
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
 
     import mwr
     from mwr.scene import Scene
@@ -112,12 +115,12 @@ def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, se
         path = mwr.shortest_free_path(qa, qb, b)
         if not path.segments:
             return True
-        n = max(2, int(math.ceil(path.cost / step)) + 1)
+        n = max(2, math.ceil(path.cost / step) + 1)
         pts = np.vstack([path.state_at_cost(np.linspace(0.0, path.cost, n)), path.junctions])
         return clear(pts[:, :2])
 
     class Validator(ob.MotionValidator):
-        def checkMotion(self, s1, s2):            # noqa: N802 (OMPL's name)
+        def checkMotion(self, s1, s2):
             return motion_free((s1.getX(), s1.getY(), s1.getYaw()), (s2.getX(), s2.getY(), s2.getYaw()))
 
     ss.setStateValidityChecker(valid)
@@ -166,7 +169,7 @@ def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, se
         out["status"] = status + " (endpoints do not match the query)"
         return out
     whole = mwr.Path(tuple(q[0]), (), b)
-    for a, c in zip(q[:-1], q[1:]):
+    for a, c in itertools.pairwise(q):
         whole = whole.concatenate(mwr.shortest_free_path(tuple(a), tuple(c), b), tol=1e-6)
     out.update(ok=True, cost=cost, ompl_cost=ompl_cost, states=len(q), states_xyt=[tuple(map(float, x)) for x in q],
                verified=bool(mwr.is_free(whole, scene.obstacles, r)))
@@ -176,11 +179,8 @@ def _solve(scene_dict: dict, planner: str, budget: float, step: float | None, se
 def _child(conn, scene_dict, planner, budget, step, seed) -> None:
     try:
         conn.send(_solve(scene_dict, planner, budget, step, seed))
-    except BaseException as e:                    # report, never hang the parent
-        try:
-            conn.send({"status": f"error: {type(e).__name__}: {e}"})
-        except Exception:
-            pass
+    except Exception as e:  # noqa: BLE001 -- the child reports any failure as a status; a failed send is a "crash"
+        conn.send({"status": f"error: {type(e).__name__}: {e}"})
     conn.close()
     os._exit(0)
 

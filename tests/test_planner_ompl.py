@@ -17,7 +17,7 @@ import pytest
 import mwr
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "benchmarks"))
-from ompl_peer import ompl_available, ompl_plan  # noqa: E402
+from ompl_peer import ompl_available, ompl_plan
 
 pytestmark = pytest.mark.skipif(not ompl_available(), reason="ompl is not installed (pip install ompl)")
 
