@@ -1,13 +1,15 @@
 """The exact planner: the nonholonomic visibility graph and its shortest path (MATH.md §5–6).
 
 ``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges`,
-:mod:`mwr.graph.equal_angle` and :mod:`mwr.graph.jumps` — vertices on the grown
-obstacles' boundaries with tangent headings, edges that are free motions (E1, E2, E3,
-E5, E6, E7) or boundary arcs (E4) —
+:mod:`mwr.graph.equal_angle`, :mod:`mwr.graph.jumps` and :mod:`mwr.graph.contacts` —
+vertices on the grown obstacles' boundaries with tangent headings, edges that are free
+motions (E1, E2, E3, E5, E6, E7, and E8: a drive into ∂P, a rotation in place at the
+contact, and a free piece on) or boundary arcs (E4) —
 keeps the candidates that the exact collision check of :mod:`mwr.collision` passes, and
 runs Dijkstra (networkx). The query is searched twice: first with the closed-form
 families (E5 of the form ``C S``), whose cost ``ub`` bounds the answer; then the generic
-E5 jump edges (first variation, :mod:`mwr.graph.jumps`) are added for every obstacle
+E5 jump edges (first variation, :mod:`mwr.graph.jumps`) and the E8 contact edges
+(:mod:`mwr.graph.contacts`) are added for every obstacle
 that a path cheaper than ``ub`` can touch (cost ≥ m_j(p_I) + m_j(p_G), the centre's
 straight distance) and the search is repeated. The answer is verified again before it
 is returned: collision-free (primitive segments by the exact check; boundary arcs are
@@ -40,6 +42,7 @@ from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, direct_edges, reversal_edges,
                           terminal_edges)
+from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import terminal_jump_edges
 from .path import Path, Segment, wrap_angle
@@ -53,7 +56,11 @@ class JumpPoint:
     """Where the path joins or leaves ∂P_j (seed Def. 1), with the PMP data of the free piece there.
 
     ``free_piece`` is the extremal of the adjoining maximal free piece (S/P/L/R segments);
-    ``lambda3`` and ``phi`` are its λ3 and (φ1, φ2) at the jump point.
+    ``lambda3`` and ``phi`` are its λ3 and (φ1, φ2) at the jump point. ``kind`` is
+    "tangent" where the adjoining boundary piece is motion along ∂P (or a touch), and
+    "rotation" where it is a rotation in place at a contact point (mwr.graph.contacts;
+    the loose boundary piece of seed Lemma 5, with the heading free and the costate
+    allowed to jump).
     """
 
     obstacle: int
@@ -65,6 +72,7 @@ class JumpPoint:
     free_piece: Extremal | None
     lambda3: float | None
     phi: tuple[float, float] | None
+    kind: str = "tangent"
 
 
 @dataclass(frozen=True)
@@ -237,18 +245,21 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
         if lb > ub + 1e-9:
             skipped += 1
             continue
-        for name, q, other in (("I", q0, q1), ("G", q1, q0)):
+        for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
             jumps += terminal_jump_edges(name, q, j, g, b, other=other, bound=ub + 1e-9)
+            jumps += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
+                                   boundaries=[(k, scene.grown(k)) for k in range(len(scene.obstacles))])
     ok_j = _free_mask(jumps, scene)
-    kept_j = [Candidate(c.v, "G", c.path.reversed(), c.family) if c.u == "G" else c
-              for c, f in zip(jumps, ok_j) if f]
+    kept_j = [_goal_last(c) for c, f in zip(jumps, ok_j) if f]
     if kept_j:
         graph, e4 = _graph(base + kept_j, scene, b)
     t3 = time.perf_counter()
 
     counts = dict(sg.counts)
     counts["E4"] = (len(e4), len(e4))
-    for fam, pool, kept in (("E5", terminals + jumps, kept_t + kept_j),
+    for fam, pool, kept in (("E5", terminals + [c for c in jumps if c.family == "E5"],
+                             kept_t + [c for c in kept_j if c.family == "E5"]),
+                            ("E8", [c for c in jumps if c.family == "E8"], [c for c in kept_j if c.family == "E8"]),
                             ("E6", [c for c in direct if c.family == "E6"], [c for c in kept_d if c.family == "E6"]),
                             ("E7", [c for c in direct if c.family == "E7"], [c for c in kept_d if c.family == "E7"])):
         counts[fam] = (len(pool), len(kept))
@@ -282,6 +293,15 @@ def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Grap
     for c in e4:
         _add(graph, c)
     return graph, e4
+
+
+def _goal_last(c: Candidate) -> Candidate:
+    """Edges built from the goal outwards (or towards the start) read in the direction I → … → G."""
+    if c.u == "G":
+        return Candidate(c.v, "G", c.path.reversed(), c.family)
+    if c.v == "I":
+        return Candidate("I", c.u, c.path.reversed(), c.family)
+    return c
 
 
 def _shortest_cost(graph: nx.Graph) -> float:
@@ -321,21 +341,43 @@ def _verify(path: Path, scene: Scene, goal) -> None:
             raise MwrError(f"internal: planned segment {sub[i][1]} collides (clearance {res.min_clearance[i]:.3g})")
 
 
+def _on_boundary(scene: Scene, point) -> tuple[int, float]:
+    """(index, |m|) of the grown obstacle whose boundary is nearest to ``point``."""
+    m = np.array([scene.grown(i).signed_distance(np.asarray(point[:2])) for i in range(len(scene.obstacles))])
+    j = int(np.argmin(np.abs(m)))
+    return j, float(abs(m[j]))
+
+
 def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     """Jump points of a planned path: every junction where a free piece meets ∂P_j.
 
-    A free piece that touches ∂P_j at its end (clearance 0 there) counts as well, so a
-    bitangent touching an obstacle without following it gives a join and a leave.
+    The free pieces are the maximal runs of primitive segments between boundary pieces:
+    boundary arcs (B) and rotations in place at a contact point (a P segment whose
+    centre lies on ∂P), kind "tangent" and "rotation" respectively. A free piece that
+    touches ∂P_j at its end (clearance 0 there) counts as well, so a bitangent touching
+    an obstacle without following it gives a join and a leave.
     """
-    out = []
+    out: list[JumpPoint] = []
+    if not scene.obstacles:
+        return out
     q = path.junctions
     segs = path.segments
-    runs = []                          # maximal runs of primitive segments: (first, last)
+
+    def boundary_piece(k):
+        seg = segs[k]
+        if isinstance(seg, BoundarySegment):
+            return "tangent"
+        if seg.kind == "P" and _on_boundary(scene, q[k])[1] <= 1e-7:
+            return "rotation"
+        return None
+
+    kinds = [boundary_piece(k) for k in range(len(segs))]
+    runs = []                          # maximal runs of free segments: (first, last)
     k = 0
     while k < len(segs):
-        if isinstance(segs[k], Segment):
+        if kinds[k] is None:
             j = k
-            while j + 1 < len(segs) and isinstance(segs[j + 1], Segment):
+            while j + 1 < len(segs) and kinds[j + 1] is None:
                 j += 1
             runs.append((k, j))
             k = j + 1
@@ -345,13 +387,13 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
         piece = Path(tuple(q[first]), segs[first:last + 1], path.b)
         ext = extremal(piece) if piece.segments else None
         for idx, joins in ((last + 1, True), (first, False)):
+            if idx == 0 or idx == len(segs):
+                continue
             point = q[idx]
-            if not scene.obstacles:
+            j, dist = _on_boundary(scene, point)
+            if dist > 1e-7:
                 continue
-            m = np.array([scene.grown(i).signed_distance(point[:2]) for i in range(len(scene.obstacles))])
-            j = int(np.argmin(np.abs(m)))
-            if abs(m[j]) > 1e-7 or (idx == 0) or (idx == len(segs)):
-                continue
+            kind = kinds[idx] if joins else kinds[idx - 1]
             g = scene.grown(j)
             s, _ = g.nearest(point[:2])
             tau = float(g.heading(s))
@@ -363,5 +405,5 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
                 p1, p2 = ext.switching(point)
                 phi = (float(p1), float(p2))
             out.append(JumpPoint(j, float(s), (float(point[0]), float(point[1])), float(point[2]), terr, joins,
-                                 ext, lam3, phi))
+                                 ext, lam3, phi, kind or "tangent"))
     return out

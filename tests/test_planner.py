@@ -64,11 +64,12 @@ def test_never_worse_than_the_reference(plans, name):
     assert plans[name].cost <= ref.cost + 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason="edge family E3 (equal-angle swings between the two boundaries) is not "
-                                       "built: the graph gives 3.331, the reference 2.987 (resolution 16)")
-def test_fig4_needs_the_equal_angle_and_swing_arrival_families(plans):
+def test_fig4_contact_rotation_beats_the_reference(plans):
+    """Seed Fig. 4 scene: the optimum rotates in place at a contact (mwr.graph.contacts, family E8)."""
+    p = plans["fig4_equal_angle"]
     ref = plan_reference(scenes.load("fig4_equal_angle"), resolution=8)
-    assert plans["fig4_equal_angle"].cost <= ref.cost + 1e-9
+    assert p.cost <= ref.cost + 1e-9
+    assert any(jp.kind == "rotation" for jp in p.jump_points)
 
 
 def test_goal_in_collision_is_infeasible():

@@ -1,0 +1,205 @@
+"""Contact edges: drive from a terminal straight into ∂P_j, rotate in place to its tangent (E8, new).
+
+Found by the OCP cross-check on the seed's Fig. 4 scene (a strip narrower than 2b):
+the optimum there is ``R+ P L- S- R-`` — a swing from the start until the robot's disc
+touches the obstacle, a rotation in place *at the contact*, and a tight free piece
+to the goal. Rotation in place on ∂P is the boundary piece of a loose path
+(seed Lemmas 5–6); the tight piece after it starts with the heading tangent to ∂P
+(any other heading would move the centre into P or leave the rotation longer than
+needed), i.e. at a boundary vertex of the graph. MATH.md §4's "a path with one loose
+piece is loose throughout" assumes a continuous costate; at a contact with rotation in
+place the OCP shows that it is not, so this family is outside MATH.md §6 E1–E7.
+
+For a terminal q and each primitive that moves the centre — the swings about either
+wheel in both senses and the straight in both gears — the first contact with ∂P_j is
+the first root of m_j along the motion (bracketed on 256 samples, refined by Brent to
+1e-14; a motion that only grazes ∂P without entering it is not detected). From the
+contact point p the robot rotates in place to the tangent heading of either class, the
+shorter way round. Each candidate ends at the boundary vertex of p, which the planner
+joins to the rest of the graph (E4, and the RS words to the other terminal).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..geometry.boundary import GrownBoundary
+from ..path import Path, Segment, wrap_angle
+from .edges import Candidate, Vertex
+
+__all__ = ["first_contacts", "contact_edges"]
+
+_SAMPLES = 256
+_SLACK = 1e-10
+
+
+def _first_root(f, grid: np.ndarray):
+    """First parameter of ``grid`` after which f (vectorised) changes sign from > 0 to ≤ 0, refined."""
+    v = f(grid)
+    hit = np.nonzero((v[:-1] > 0) & (v[1:] <= 0))[0]
+    if not len(hit):
+        return None
+    i = int(hit[0])
+    lo, hi = sorted((float(grid[i]), float(grid[i + 1])))
+    return brentq(lambda x: float(f(np.array([x]))[0]), lo, hi, xtol=1e-14, rtol=1e-15)
+
+
+def first_contacts(q, bj: GrownBoundary, b: float) -> list[Segment]:
+    """Segments from q that end where the robot first touches ∂P_j (module docstring)."""
+    x, y, th = (float(v) for v in q)
+    out = []
+    n = np.array([-math.sin(th), math.cos(th)])
+    for kind, side in (("L", 1.0), ("R", -1.0)):
+        w = np.array([x, y]) + side * b * n
+        phi0 = math.atan2(y - w[1], x - w[0])
+
+        def m(phi, w=w):
+            return bj.signed_distance(w + b * np.column_stack([np.cos(phi), np.sin(phi)]))
+
+        for sense in (1.0, -1.0):                      # centre moving CCW or CW about the pivot
+            grid = phi0 + sense * np.linspace(0.0, 2.0 * math.pi, _SAMPLES + 1)[1:]
+            grid = np.r_[phi0 + sense * 1e-12, grid]
+            root = _first_root(m, grid)
+            if root is None:
+                continue
+            turn = root - phi0                         # CCW about a left pivot is forward
+            out.append(Segment(kind, turn if kind == "L" else -turn))
+    u = np.array([math.cos(th), math.sin(th)])
+    far = float(np.max(np.hypot(*(bj.point(np.linspace(0, bj.length, 64)) - np.array([x, y])).T)))
+    for gear in (1.0, -1.0):
+        def m(t, gear=gear):
+            return bj.signed_distance(np.array([x, y]) + np.outer(gear * t, u))
+
+        t = _first_root(m, np.linspace(0.0, far, _SAMPLES + 1) + 1e-12)
+        if t is not None:
+            out.append(Segment("S", gear * t))
+    return out
+
+
+def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None, boundaries=(),
+                  bound: float = math.inf) -> list[Candidate]:
+    """Candidates q → (first contact with ∂P_j, then rotation in place to a tangent heading).
+
+    With ``other`` = (name, configuration) of the other terminal, every RS word from each
+    contact vertex to it is returned as well (family "E8"), oriented vertex → other, and
+    the direct paths q → contact → rotation → RS word → other of :func:`_rotate_then_word`
+    (``bound`` goes to it); for every (k, ∂P_k) of ``boundaries``, the paths q → contact →
+    rotation → one swing tangent to ∂P_k of :func:`_tangent_swings`, ending at a vertex,
+    with the RS words from that vertex to the other terminal.
+    """
+    from ..reeds_shepp import free_paths
+
+    out = []
+    for seg in first_contacts(q, bj, b):
+        path = Path(tuple(float(v) for v in q), (seg,), b)
+        e = path.end
+        s, _ = bj.nearest(np.array(e[:2]))
+        s = float(s)
+        tau = float(bj.heading(s))
+        for c in (1, -1):
+            turn = wrap_angle(tau + (0.0 if c == 1 else math.pi) - e[2])
+            full = Path(path.start, (seg, Segment("P", turn)), b).simplified(tol=1e-12)
+            v = Vertex(j, round(s, 12), c)
+            out.append(Candidate(name, v, full, "E8"))
+            if other is not None:
+                p = bj.point(s)
+                cfg = (float(p[0]), float(p[1]), tau + (0.0 if c == 1 else math.pi))
+                out.extend(Candidate(v, other[0], fp.path, "E8") for fp in free_paths(cfg, other[1], b))
+        if other is not None:
+            for tail in _rotate_then_word(e, other[1], b, bound - seg.cost(b)):
+                out.append(Candidate(name, other[0], Path(path.start, (seg,) + tail.segments, b).simplified(tol=1e-12),
+                                     "E8"))
+        for k, bk in boundaries:
+            for tail, vertex in _tangent_swings(e, k, bk, b):
+                out.append(Candidate(name, vertex, Path(path.start, (seg,) + tail.segments, b).simplified(tol=1e-12),
+                                     "E8"))
+                if other is not None:
+                    out.extend(Candidate(vertex, other[0], fp.path, "E8") for fp in free_paths(tail.end, other[1], b))
+    return out
+
+
+def _tangent_swings(q, k: int, bk: GrownBoundary, b: float) -> list[tuple[Path, Vertex]]:
+    """From position q (any heading): rotate in place, then one swing that reaches ∂P_k tangentially.
+
+    The swing's centre circle (radius b about a pivot w with |w − p| = b) is tangent to
+    ∂P_k iff m_k(w) = b (it cannot contain ∂P_k: curvature ≤ 1/r < 1/b); the pivots are
+    the roots on the circle |w − p| = b, bracketed on 256 samples and refined by Brent to
+    1e-14. For each pivot, both wheels/senses that reach the tangency point T first are
+    built; the vertex is T with its tangent class. The rotation is the shorter way round.
+    """
+    x, y, th = (float(v) for v in q)
+    p = np.array([x, y])
+    ang = np.linspace(0.0, 2.0 * math.pi, _SAMPLES + 1)
+
+    def m(a):
+        return bk.signed_distance(p + b * np.column_stack([np.cos(a), np.sin(a)])) - b
+
+    v = m(ang)
+    out = []
+    for i in np.nonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)[0]:
+        a = brentq(lambda z: float(m(np.array([z]))[0]), ang[i], ang[i + 1], xtol=1e-14, rtol=1e-15)
+        w = p + b * np.array([math.cos(a), math.sin(a)])
+        t, _ = bk.nearest(w)
+        t = float(t)
+        tp = bk.point(t)
+        for kind, side in (("L", 1.0), ("R", -1.0)):       # pivot on the left (L) or right (R) of the heading
+            # heading at p with w on its left (L) or right (R): w − p = side·b·n(heading)
+            heading = math.atan2(w[1] - p[1], w[0] - p[0]) - side * 0.5 * math.pi
+            turn = wrap_angle(heading - th)
+            phi0 = math.atan2(p[1] - w[1], p[0] - w[0])
+            phi1 = math.atan2(tp[1] - w[1], tp[0] - w[0])
+            for sense in (1.0, -1.0):                      # centre CCW or CW about the pivot
+                delta = sense * ((sense * (phi1 - phi0)) % (2.0 * math.pi))
+                amount = delta if kind == "L" else -delta
+                path = Path((x, y, th), (Segment("P", turn), Segment(kind, amount)), b)
+                e = path.end
+                tau = float(bk.heading(t))
+                if abs(math.sin(e[2] - tau)) > 1e-7 or math.hypot(e[0] - tp[0], e[1] - tp[1]) > 1e-9:
+                    continue
+                c = 1 if math.cos(e[2] - tau) > 0 else -1
+                out.append((path, Vertex(k, round(t, 12), c)))
+    return out
+
+
+def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128) -> list[Path]:
+    """Rotations in place at q by δ followed by an RS word to ``target`` (local minima in δ).
+
+    ``g_w(δ) = b|δ| + F_w((x, y, θ + δ), target)`` for each of the 44 candidates w,
+    bracketed on n values of δ ∈ [−π, π) (grid values ≤ ``bound`` only) and refined by
+    golden section (mwr.graph.jumps) to 1e-12. Where the optimum of a tail is
+    constrained instead (it grazes an obstacle), :func:`_tangent_swings` builds it.
+    """
+    from ..reeds_shepp import candidate_costs, candidate_path
+    from .jumps import _costs_of, _golden_min
+
+    x, y, th = (float(v) for v in q)
+    target = np.asarray(target, dtype=float)
+    h = 2 * math.pi / n
+    d = -math.pi + h * np.arange(n)
+
+    def configs(delta):
+        return np.column_stack([np.full(len(delta), x), np.full(len(delta), y), th + delta])
+
+    def build(delta, words):
+        out = []
+        for dk, wk in zip(delta, words):
+            try:
+                word = candidate_path(int(wk), target, (x, y, th + float(dk)), b).reversed()
+            except ValueError:                       # the word does not exist there
+                out.append(None)
+                continue
+            out.append(Path((x, y, th), (Segment("P", float(dk)),) + word.segments, b))
+        return out
+
+    cost = candidate_costs(target, configs(d), b) + b * np.abs(d)[:, None]
+    cost[~np.isfinite(cost)] = np.inf
+    result: list[Path] = []
+    i, w = np.nonzero((cost[1:-1] < cost[:-2]) & (cost[1:-1] <= cost[2:]) & (cost[1:-1] <= bound))
+    i = i + 1
+    if len(i):
+        star = _golden_min(lambda z: _costs_of(w, target, configs(z), b) + b * np.abs(z), d[i] - h, d[i] + h, 1e-12)
+        result += [p for p in build(star, w) if p is not None]
+    return result
