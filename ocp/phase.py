@@ -40,6 +40,7 @@ import casadi as ca
 import numpy as np
 
 from mwr.boundary_motion import BoundarySegment
+from mwr.collision import segment_clearance
 from mwr.path import Path, Segment, _PIVOT
 from mwr.scene import Scene
 
@@ -176,7 +177,7 @@ class PhaseOCP:
     """
 
     def __init__(self, scene: Scene, path: Path, *, samples: int = 8, ipopt_options=None, check_free: bool = True,
-                 min_amount: float = 1e-5):
+                 min_amount: float = 1e-5, extra_samples: dict | None = None):
         t0 = time.perf_counter()
         self.scene = scene = _v.check_scene(scene)
         path = _v.check_path(path, scene)
@@ -185,6 +186,7 @@ class PhaseOCP:
         self.original_path = path
         self.path = path = path.simplified(tol=min_amount)
         self.samples = _v.check_N(samples + 1, "samples + 1") - 1 if samples else 0
+        extra = dict(extra_samples or {})
         b, r = scene.robot.b, scene.robot.r
         opts = dict(PHASE_IPOPT)
         opts.update(ipopt_options or {})
@@ -209,9 +211,9 @@ class PhaseOCP:
                 nxt, _ = _primitive_end(state, seg.kind, seg.wheels, tau, b)
                 cost = cost + _RATE[seg.kind] * tau
                 self.phases.append({"kind": seg.kind, "wheels": seg.wheels, "var": tau})
-                if self.samples and supports:
-                    for i in range(self.samples):
-                        f = (i + 0.5) / self.samples
+                if (self.samples or extra.get(k)) and supports:
+                    fracs = [(i + 0.5) / self.samples for i in range(self.samples)] + list(extra.get(k, ()))
+                    for f in fracs:
                         ps, _ = _primitive_end(state, seg.kind, seg.wheels, tau * f, b)
                         seedq = Path(tuple(q[k]), (seg,), b).state_at(f * seg.duration(b))
                         sample_pts.append((ps, np.asarray(seedq)))
@@ -339,8 +341,9 @@ def solve_phase(scene: Scene, path: Path, *, samples: int = 8, ipopt_options=Non
 
     The obstacle constraint is imposed on samples only, so the solution is then checked
     with mwr's exact clearance (primitive segments; boundary pieces on 64 samples); if it
-    collides, the NLP is rebuilt with 4× the samples and solved again, up to ``max_rounds``
-    times. ``result.verified`` says whether the final path passed; ``success`` requires it.
+    collides, the NLP is rebuilt with 4× the samples plus 33 samples around the deepest
+    point of each colliding segment (a swing touching an obstacle between samples), and
+    solved again, up to ``max_rounds`` times. ``result.verified`` says whether the final path passed; ``success`` requires it.
 
     Raises
     ------
@@ -349,9 +352,10 @@ def solve_phase(scene: Scene, path: Path, *, samples: int = 8, ipopt_options=Non
         without a CasADi support function.
     """
     n = samples
+    extra: dict = {}
     for round_ in range(1, max_rounds + 1):
         res = PhaseOCP(scene, path, samples=n, ipopt_options=ipopt_options, check_free=check_free and round_ == 1,
-                       min_amount=min_amount).solve()
+                       min_amount=min_amount, extra_samples=extra).solve()
         res.rounds = round_
         res.samples = n
         res.verified = False
@@ -361,8 +365,17 @@ def solve_phase(scene: Scene, path: Path, *, samples: int = 8, ipopt_options=Non
                 res.verified = True
             except OcpInputError as exc:
                 res.collision = str(exc)
-        if res.verified or not res.success:
+        if res.verified or not res.success or res.path is None:
             break
+        # refine: 4× the samples, and 33 more around the deepest point of every colliding segment
+        q = res.path.junctions
+        for k, seg in enumerate(res.path.segments):
+            if isinstance(seg, Segment) and scene.obstacles:
+                c = segment_clearance(tuple(q[k]), seg, scene.robot.b, scene.obstacles, scene.robot.r)
+                if c.min_clearance < _v.FREE_TOL:
+                    w = 1.0 / n
+                    fs = np.clip(c.fraction + np.linspace(-w, w, 33), 1e-9, 1 - 1e-9)
+                    extra[k] = sorted(set(extra.get(k, [])) | set(float(f) for f in fs))
         n *= 4
     if not res.verified:
         res.success = False

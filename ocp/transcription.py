@@ -114,8 +114,13 @@ def discretisation_bound(res: OCPResult, scene: Scene) -> float:
     over the contact length A (the length of the intervals with an end within ℓ²/(8r) of
     some ∂P_j — four times the sagitta (ℓ/2)²/(8r) of such a chord; points farther out
     cannot be ends of a cutting chord) the saving is ≤ A (ℓ/2)² / (24 r²); (ii) the RK4 local error
-    for a turn rate ≤ 1/b is of order Δt (Δt/b)⁴/120 per step. Bound = 4·[(i) + T(Δt/b)⁴/120]
-    + 1e-8·J (IPOPT's tolerance). The factor 4 is a safety margin, not derived: this is
+    for a turn rate ≤ 1/b is of order Δt (Δt/b)⁴/120 per step; (iii) where the path touches an
+    obstacle without following it (a swing or a rotation against ∂P) the exact flow of the
+    grid control dips into P by d between constrained points (measured by
+    :func:`ocp.verify.rollout`); the path is feasible for the obstacles shrunk by d, which
+    shortens a path by at most d per radian it turns about them, so (iii) = d·(Θ + 2) with
+    Θ = Σ|ω|Δt the total turning. Bound = 4·[(i) + T(Δt/b)⁴/120] + (iii) + 1e-8·J
+    (IPOPT's tolerance). The factor 4 is a safety margin, not derived: this is
     a stated heuristic, not a proof.
     """
     b, r = scene.robot.b, scene.robot.r
@@ -130,7 +135,13 @@ def discretisation_bound(res: OCPResult, scene: Scene) -> float:
         contact = float(np.sum(v[near]) * dt)
         chord = contact * (0.5 * ell) ** 2 / (24.0 * r * r)
     rk4 = res.T * (dt / b) ** 4 / 120.0
-    return 4.0 * (chord + rk4) + 1e-8 * J
+    dip_term = 0.0
+    if scene.obstacles and len(v):
+        from .verify import rollout                      # (iii): measured dip of the exact flow
+        dip = max(0.0, -rollout(res, per_interval=16).min_clearance)
+        turning = float(np.sum(np.abs(res.U[:, 1] - res.U[:, 0])) / (2.0 * b) * dt)
+        dip_term = dip * (turning + 2.0)
+    return 4.0 * (chord + rk4) + dip_term + 1e-8 * J
 
 
 class UniformOCP:

@@ -17,9 +17,9 @@ import pytest
 import mwr
 import ocp
 
-KNOWN_GAPS = {
-    "fig4_equal_angle": "planner gap: the graph lacks the equal-angle swing edges (E3, MATH.md §6); the uniform OCP "
-                        "finds a verified path of cost 2.7717 against the plan's 3.3307 (N = 400 and 800)",
+KNOWN_GAPS: dict[str, str] = {
+    # scene name -> reason (strict xfail). fig4_equal_angle was one until the planner's E3/E8 commit
+    # (df9d3fc): the plan cost 3.3307 while the uniform OCP found a verified 2.7717; the plan is now 2.70669.
 }
 NOISE_FLOOR = 1e-6
 
@@ -113,12 +113,15 @@ def test_uniform_grid_gap_shrinks_with_a_tight_horizon_more_scenes(name):
 
 @pytest.mark.parametrize("name", ["single_disc", "fig4_equal_angle"])
 def test_grid_solution_is_a_real_path(name):
-    """The exact flow of the grid control (no RK4) ends at the goal and stays clear: the grid cost is the
-    cost of a feasible path (this is what makes a cheaper-than-graph result a planner gap, not an artefact)."""
+    """The exact flow of the grid control (no RK4) ends at the goal and stays clear up to the sagitta
+    between constrained points: the grid cost is the cost of a (nearly) feasible path, which is what makes
+    a cheaper-than-graph result a planner gap, not an artefact."""
     scene, plan = planned(name)
     res = ocp.solve_uniform(scene, plan.path, N=400)
     assert res.success, res.status
     ro = ocp.rollout(res, per_interval=32)
     assert ro.end_error <= 1e-7
-    assert ro.min_clearance >= -1e-7
+    # between constrained points (≤ ℓ/2 apart, ℓ the longest step) the flow may dip by a sagitta
+    ell = float((0.5 * abs(res.U[:, 0] + res.U[:, 1])).max() * res.dt)
+    assert ro.min_clearance >= -ell * ell / (8.0 * scene.robot.r) - 1e-9
     assert abs(ro.cost - res.cost) <= 1e-7 * res.cost
