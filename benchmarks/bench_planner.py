@@ -32,7 +32,11 @@ import mwr
 from mwr.scenes.generate import random_scene
 
 TOL = 1e-6
-FAMILIES = ("E1", "E2", "E4", "E5", "E6", "E7")
+
+
+def families(counts: dict) -> list[str]:
+    """The edge families in ``plan.counts`` (keys E1, E2, …, whatever the planner reports), in order."""
+    return sorted((k for k in counts if k[:1] == "E" and k[1:].isdigit()), key=lambda k: int(k[1:]))
 
 
 def timed_plan(scene, repeat: int):
@@ -106,12 +110,10 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
     print()
     print("(b) scaling on random scenes (random_scene(seed, n)); build = build_graph on a fresh scene, "
           f"query = median of {repeat} mwr.plan on the built scene (1 for n >= 20); counts kept/candidates, means over seeds")
-    print(f"  {'n':>3s} {'seeds':>5s} {'build ms':>9s} {'query ms':>9s} {'total ms':>9s} {'verts':>6s} {'edges':>6s}  "
-          + "  ".join(f"{f:>13s}" for f in FAMILIES))
-    rows = []
+    rows, printed_header = [], False
     for n in sizes:
         builds, queries, totals, verts, edges = [], [], [], [], []
-        fam = {f: [] for f in FAMILIES}
+        fam: dict = {}
         seeds = seeds_for(n)
         for seed in seeds:
             scene = random_scene(seed, n)
@@ -129,10 +131,14 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
             totals.append(build + query)
             verts.append(p.counts.get("vertices", 0))
             edges.append(p.graph.number_of_edges())
-            for f in FAMILIES:
-                fam[f].append(p.counts.get(f, (0, 0)))
+            for f in families(p.counts):
+                fam.setdefault(f, []).append(p.counts[f])
         mean = statistics.fmean
-        cells = "  ".join(f"{mean(k for _, k in fam[f]):6.0f}/{mean(c for c, _ in fam[f]):<6.0f}" for f in FAMILIES)
+        if not printed_header:
+            print(f"  {'n':>3s} {'seeds':>5s} {'build ms':>9s} {'query ms':>9s} {'total ms':>9s} {'verts':>6s} "
+                  f"{'edges':>6s}  " + "  ".join(f"{f:>13s}" for f in fam))
+            printed_header = True
+        cells = "  ".join(f"{mean(k for _, k in v):6.0f}/{mean(c for c, _ in v):<6.0f}" for v in fam.values())
         print(f"  {n:3d} {len(seeds):5d} {mean(builds) * 1e3:9.1f} {mean(queries) * 1e3:9.1f} "
               f"{mean(totals) * 1e3:9.1f} {mean(verts):6.0f} {mean(edges):6.0f}  {cells}", flush=True)
         rows.append((n, mean(builds), mean(queries), mean(totals), max(totals), max(queries)))
