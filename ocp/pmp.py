@@ -19,8 +19,13 @@ modulo π against mwr's tangent at the nearest boundary point), Lemma 4 λ3 = 0,
 φ1 = φ2 = ±1 — or, when the solution is loose
 (|(c1, c2)| small on every free arc), Lemmas 5–6: φ1 = −φ2 = ±1 there.
 
+Contacts that do not follow ∂P get their own checks (:func:`_point_contact_checks`): a
+rotation in place on ∂P ("pivot", Lemmas 5–6: φ1 = −φ2 = ±1) and a one-node "touch"
+(the jump of λ is along the normal of ∂P).
+
 The graph's analytic constants (mwr.extremal of each free piece of the plan, with the
-same λ0 = −2 scale) are matched to the numerical arcs by position (check "arc on graph
+same λ0 = −2 scale; only where the piece is one extremal — residual ≤ 1e-6 and
+max|φ| ≤ 1 — not when it has a touch or a pivot inside) are matched to the numerical arcs by position (check "arc on graph
 path": the arc's midpoint within 1e-2 of the piece) and shown beside them. A free arc
 that runs along an edge of ∂P_j (all nodes within ON_BOUNDARY_TOL) is part of a graph
 boundary piece and is not compared. Every check is a number, a stated tolerance (the defaults below) and pass/fail.
@@ -52,8 +57,12 @@ TOLERANCES = {
     "phi1=phi2=±1": 1e-3,
     "c vs graph": 1e-3,        # max |c_ocp − c_graph| per free arc
     "arc on graph path": 1e-2,  # distance of the arc's midpoint from the matched graph piece
+    "jump along normal": 1e-2,  # touch contacts: |sin| between the jump of (λ1, λ2) and the normal of ∂P
 }
 """Default tolerances of the checks (MATH.md §7 reports 1e-7 to 1e-5 at N = 400–600)."""
+
+PIVOT_TOL = 1e-6
+"""A contact run whose centre moves less than this (relative to max(1, r)) is a rotation in place on ∂P."""
 
 ON_BOUNDARY_TOL = 1e-4
 """A free arc whose every node is within this clearance of one ∂P_j runs along an edge of ∂P_j
@@ -160,6 +169,38 @@ def graph_free_pieces(path: Path) -> list:
     return out
 
 
+def _point_contact_checks(kind, obs, k, j, X, U, lam, lam_nodes, phi, g, N, u_active, tol, b) -> list:
+    """Checks at a contact that does not follow ∂P (derived here, not from the seed's lemmas).
+
+    * "pivot" — a rotation in place with the centre on ∂P_j (the loose boundary piece of
+      Lemmas 5–6, φ1 = −φ2 = ±1): checked as |λ3| = 2b, i.e. |φ2 − φ1| = 2. The other half,
+      φ1 + φ2 = 0, is not checked there: the half-step constraints depend on U_k, so on
+      contact intervals the defect-multiplier φ carries the path-constraint multiplier's
+      term (4e-3 on fig4_equal_angle, N = 400) — φ1 = 1.004 there with H = 0.
+    * "touch" — the path meets ∂P_j at one node and leaves (a swing or straight grazing
+      P_j): the constraint acts at a point, so λ may jump there, but only along the
+      gradient of m: the jump of (λ1, λ2) across the node is parallel to the outward
+      normal of ∂P_j (value: |sin| of the angle between them; 0 if there is no jump).
+    """
+    out = []
+    where = f"obst {obs} nodes {k}-{j} {kind}"
+    if kind == "pivot":
+        lam3 = lam[k:j, 2]                       # λ(t_{i+1}) for the pivot's intervals i = k..j−1
+        val = float(np.max(np.abs(np.abs(lam3) / (2.0 * b) - 1.0))) if len(lam3) else 0.0
+        out.append(Check("|lambda3|=2b (pivot)", where, val, tol["phi1=phi2=±1"]))
+        return out
+    if 2 <= k and k + 2 <= N:
+        before, after = lam_nodes[k - 1], lam_nodes[k + 2]
+        jump = after[:2] - before[:2]
+        s, _ = g.nearest(X[k, :2])
+        nu = float(g.normal_at(s))
+        n = np.array([math.cos(nu), math.sin(nu)])
+        size = float(np.hypot(*jump))
+        val = 0.0 if size <= 1e-9 else abs(float(jump[0] * n[1] - jump[1] * n[0])) / size
+        out.append(Check("jump along normal", where, val, tol["jump along normal"]))
+    return out
+
+
 def _runs(mask: np.ndarray):
     out, k, n = [], 0, len(mask)
     while k < n:
@@ -239,10 +280,13 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
             piece, ext, _ = pieces[int(np.argmin(d))]
             if ext.kind != "loose":           # loose optima are not unique (MATH.md §2): no position match
                 checks.append(Check("arc on graph path", where, float(min(d)), tol["arc on graph path"]))
-            c_graph = tuple(float(v) for v in ext.c)
-            c_err = float(np.max(np.abs(np.array([c1, c2, c3]) - np.array(c_graph))))
             label = piece.word
-            checks.append(Check("c vs graph", where, c_err, tol["c vs graph"]))
+            if ext.residual <= 1e-6 and ext.max_abs_phi <= 1 + 1e-6:
+                c_graph = tuple(float(v) for v in ext.c)
+                c_err = float(np.max(np.abs(np.array([c1, c2, c3]) - np.array(c_graph))))
+                checks.append(Check("c vs graph", where, c_err, tol["c vs graph"]))
+            else:                 # the graph piece has contacts inside (a touch, a pivot): no single c
+                label += f" (not one extremal: residual {ext.residual:.2g}, max|φ| {ext.max_abs_phi:.3g})"
         arcs.append(FreeArc(k0, k1, (c1, c2, c3), c_graph, c_err, label, checks))
     rho = [math.hypot(a.c[0], a.c[1]) for a in arcs if np.isfinite(a.c[0])]
     loose = bool(rho) and max(rho) < 1e-3
@@ -258,6 +302,16 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
             obs = int(cn[k])
             g = scene.grown(obs)
             checks = []
+            span = float(np.max(np.hypot(*(X[k:j + 1, :2] - X[k, :2]).T)))
+            kind = "boundary" if j > k else "touch"
+            if j > k and span <= PIVOT_TOL * max(1.0, scene.robot.r):
+                kind = "pivot"
+            if kind != "boundary":
+                checks += _point_contact_checks(kind, obs, k, j, X, U, lam, cs.lam_nodes, phi, g, N, u_active, tol,
+                                                scene.robot.b)
+                contacts.append(Contact(obs, (k, j), kind, tuple(X[k, :2]), tuple(X[j, :2]), checks))
+                k = j + 1
+                continue
             for node, side in ((k, "entry"), (j, "exit")):
                 if node == 0 or node == N:
                     continue                       # start or goal on ∂P: the endpoint is fixed
@@ -284,8 +338,7 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
                     checks.append(Check("lambda3=0", where, abs(float(lam_n[2])), tol["lambda3=0"]))
                     checks.append(Check("phi1=phi2=±1", where,
                                         max(abs(p1 - p2), abs(abs(p1) - 1), abs(abs(p2) - 1)), tol["phi1=phi2=±1"]))
-            contacts.append(Contact(obs, (k, j), "boundary" if j > k else "touch", tuple(X[k, :2]), tuple(X[j, :2]),
-                                    checks))
+            contacts.append(Contact(obs, (k, j), kind, tuple(X[k, :2]), tuple(X[j, :2]), checks))
             k = j + 1
         else:
             k += 1

@@ -58,7 +58,7 @@ def test_pmp_report_passes_and_matches_graph_constants(name):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["fig3_bitangents", "mixed_shapes", "polygons", "slalom", "enclosed_start",
-                                  "narrow_passage", "free_space", "cluttered"])
+                                  "narrow_passage", "free_space", "cluttered", "fig4_equal_angle"])
 def test_pmp_report_more_scenes(name):
     _, plan, res = solved(name)
     rep = ocp.pmp_report(res, plan.path)
