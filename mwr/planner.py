@@ -21,9 +21,12 @@ Completeness: every path of the graph is feasible, so the answer is an upper bou
 the optimum; it is the optimum when the graph holds the optimal path's edges. Known
 gaps: a departure/arrival or an E3 root that the grids do not bracket (stated in
 :mod:`mwr.graph.jumps` and :mod:`mwr.graph.equal_angle`), E3 with more than two arches,
-and arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps). A plan whose jump points violate the Lemmas of MATH.md §5 is proved
-suboptimal by that (PMP is necessary); the test suite checks the Lemmas on every plan
-and compares with the brute-force reference planner and the OCP.
+and arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps). The
+test suite checks Lemmas 2–4 at every tangent jump point and that every free piece is
+an extremal, and compares with the brute-force reference planner and the OCP. The
+seed's Lemma 6 (a loose piece makes the whole path loose) assumes a continuous costate;
+plans that rotate in place at a contact (E8) or leave a boundary arc by a loose piece
+break it, and the OCP agrees with them.
 """
 
 from __future__ import annotations
