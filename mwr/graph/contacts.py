@@ -1,22 +1,27 @@
-"""Contact edges: drive from a terminal straight into ∂P_j, rotate in place to its tangent (E8, new).
+"""Contact edges (E8, beyond MATH.md §6): drive into ∂P_j, rotate in place at the contact, go on.
 
-Found by the OCP cross-check on the seed's Fig. 4 scene (a strip narrower than 2b):
-the optimum there is ``R+ P L- S- R-`` — a swing from the start until the robot's disc
-touches the obstacle, a rotation in place *at the contact*, and a tight free piece
-to the goal. Rotation in place on ∂P is the boundary piece of a loose path
-(seed Lemmas 5–6); the tight piece after it starts with the heading tangent to ∂P
-(any other heading would move the centre into P or leave the rotation longer than
-needed), i.e. at a boundary vertex of the graph. MATH.md §4's "a path with one loose
-piece is loose throughout" assumes a continuous costate; at a contact with rotation in
-place the OCP shows that it is not, so this family is outside MATH.md §6 E1–E7.
+Found by the OCP cross-check on the seed's Fig. 4 scene (a strip narrower than 2b): the
+optimum there is ``L+ S+ R+ P- L-`` (2.7066891; uniform OCP 2.7066889 at N = 800) — a
+tight piece, a rotation in place at a point where the robot's disc touches an
+obstacle, and a swing to the goal. Rotation in place on ∂P is the boundary piece of a
+loose path (seed Lemma 5), with the heading free; the seed's Lemma 6 ("a loose piece
+makes the whole path loose") assumes a continuous costate, which such a contact breaks.
 
 For a terminal q and each primitive that moves the centre — the swings about either
 wheel in both senses and the straight in both gears — the first contact with ∂P_j is
 the first root of m_j along the motion (bracketed on 256 samples, refined by Brent to
 1e-14; a motion that only grazes ∂P without entering it is not detected). From the
-contact point p the robot rotates in place to the tangent heading of either class, the
-shorter way round. Each candidate ends at the boundary vertex of p, which the planner
-joins to the rest of the graph (E4, and the RS words to the other terminal).
+contact point p three continuations are generated:
+
+* rotate to a tangent heading of ∂P_j (either class, the shorter way) and stop at that
+  boundary vertex, joined to the graph by E4 and by every RS word to the other terminal;
+* rotate by δ and take RS word w straight to the other terminal, δ a local minimum of
+  b|δ| + F_w (:func:`_rotate_then_word`);
+* rotate, then one swing reaching some ∂P_k tangentially (:func:`_tangent_swings`) —
+  the tail grazing an obstacle, which is what binds on Fig. 4 — and from that vertex
+  every RS word to the other terminal.
+
+All candidates are checked for collision by the planner.
 """
 
 from __future__ import annotations
@@ -33,7 +38,6 @@ from .edges import Candidate, Vertex
 __all__ = ["first_contacts", "contact_edges"]
 
 _SAMPLES = 256
-_SLACK = 1e-10
 
 
 def _first_root(f, grid: np.ndarray):
@@ -127,8 +131,9 @@ def _tangent_swings(q, k: int, bk: GrownBoundary, b: float) -> list[tuple[Path, 
     The swing's centre circle (radius b about a pivot w with |w − p| = b) is tangent to
     ∂P_k iff m_k(w) = b (it cannot contain ∂P_k: curvature ≤ 1/r < 1/b); the pivots are
     the roots on the circle |w − p| = b, bracketed on 256 samples and refined by Brent to
-    1e-14. For each pivot, both wheels/senses that reach the tangency point T first are
-    built; the vertex is T with its tangent class. The rotation is the shorter way round.
+    1e-14. For each pivot, both wheels and both senses round the pivot to the tangency
+    point T are built (the collision check keeps the free ones); the vertex is T with
+    its tangent class. The rotation is the shorter way round.
     """
     x, y, th = (float(v) for v in q)
     p = np.array([x, y])
