@@ -229,17 +229,15 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     direct = direct_edges(q0, q1, b)
     cands = terminals + direct
     ok = _free_mask(cands, scene)
-    kept_t = [c for c, f in zip(cands, ok) if f and c.family == "E5"]
+    kept_t = [_goal_last(c) for c, f in zip(cands, ok) if f and c.family == "E5"]
     kept_d = [c for c, f in zip(cands, ok) if f and c.family in ("E6", "E7")]
-    # goal edges were built from the goal outwards: orient them goal-last by reversal
-    kept_t = [Candidate(c.v, "G", c.path.reversed(), c.family) if c.u == "G" else c for c in kept_t]
     t2 = time.perf_counter()
 
     base = list(sg.candidates) + kept_t + kept_d
     graph, e4 = _graph(base, scene, b)
     ub = _shortest_cost(graph)
-    # generic E5 (first variation, mwr.graph.jumps) only where a path touching P_j can beat ub:
-    # (its cost is at least the length of its centre's trace, ≥ m_j(p_I) + m_j(p_G))
+    # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
+    # P_j can beat ub (its cost is at least the length of its centre's trace, ≥ m_j(p_I) + m_j(p_G))
     jumps = []
     skipped = 0
     for j in range(len(scene.obstacles)):
