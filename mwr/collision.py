@@ -856,8 +856,9 @@ class _Smooth:
             px, py = p[act, 0], p[act, 1]
             c, s = np.cos(th), np.sin(th)
             with np.errstate(invalid="ignore", over="ignore"):
-                f1 = -px * s + py * c - sh.support_d(th)
-                f2 = -(px * c + py * s) - sh.support_dd(th)
+                d1, d2 = sh.support_derivatives(th)
+                f1 = -px * s + py * c - d1
+                f2 = -(px * c + py * s) - d2
             finite = np.isfinite(f1)
             la, ha = lo[act], hi[act]
             la = np.where(f1 > 0, th, la)

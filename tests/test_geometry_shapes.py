@@ -1028,3 +1028,15 @@ def test_support_shape_rejects_other_rule_breaks():
         SupportShape(lambda t: 1.0, zero, name="scalar")
     with pytest.raises(InvalidShapeError, match="'nan'.*non-finite"):
         SupportShape(lambda t: np.where(np.cos(t) > 0, 1.0, np.nan), zero, name="nan")
+
+
+@pytest.mark.parametrize("cid", CASE_IDS)
+def test_support_derivatives_agree_with_the_separate_calls(cid):
+    """ConvexShape.support_derivatives (fused where a shape overrides it) = (support_d, support_dd)."""
+    shape = BY_ID[cid].shape
+    th = np.linspace(-7.0, 7.0, 601) + 1e-3         # off the axis normals, where h'' may be unbounded
+    d1, d2 = shape.support_derivatives(th)
+    assert np.allclose(d1, shape.support_d(th), rtol=0, atol=1e-12)
+    ref = shape.support_dd(th)
+    fin = np.isfinite(ref)
+    assert np.allclose(d2[fin], ref[fin], rtol=1e-12, atol=1e-10)

@@ -59,6 +59,10 @@ class ConvexShape(ABC):
         eps = 1e-6
         return (self.support_d(t + eps) - self.support_d(t - eps)) / (2 * eps)
 
+    def support_derivatives(self, theta) -> tuple[np.ndarray, np.ndarray]:
+        """(h'(θ), h''(θ)) together; shapes whose two share work override it (default: the two calls)."""
+        return self.support_d(theta), self.support_dd(theta)
+
     def support_point(self, theta) -> np.ndarray:
         """p(θ) = h u + h' u': the boundary point with outward normal θ (shape (..., 2))."""
         t = np.asarray(theta, dtype=float)

@@ -51,6 +51,21 @@ class Ellipse(ConvexShape):
         ddq = 2 * (b * b - a * a) * np.cos(2 * t)
         return -(unit(theta) @ np.asarray(self.center)) + ddq / (2 * hq) - dq * dq / (4 * hq ** 3)
 
+    def support_derivatives(self, theta):
+        """(h', h'') in one pass (the hot path of the collision evaluator's Newton iteration)."""
+        a, b = self.axes
+        th = np.asarray(theta, dtype=float)
+        t = th - self.angle
+        c2, s2 = np.cos(2 * t), np.sin(2 * t)
+        q = 0.5 * (a * a + b * b) + 0.5 * (a * a - b * b) * c2          # a² cos² t + b² sin² t
+        hq = np.sqrt(q)
+        k = b * b - a * a
+        cx, cy = self.center
+        ct, st = np.cos(th), np.sin(th)
+        d1 = -st * cx + ct * cy + 0.5 * k * s2 / hq
+        d2 = -(ct * cx + st * cy) + k * c2 / hq - (k * s2) ** 2 / (4 * hq ** 3)
+        return d1, d2
+
     def pieces(self):
         return (Curve(self, -math.pi, math.pi),)
 
