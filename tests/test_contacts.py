@@ -16,7 +16,7 @@ from mwr.graph.contacts import _tangent_swings, contact_edges, first_contacts
 @pytest.mark.parametrize("name", ["fig4_equal_angle", "mixed_shapes", "polygons"])
 def test_first_contacts_end_on_the_boundary_and_are_free_before(name):
     sc = scenes.load(name)
-    b, r = sc.robot.b, sc.robot.r
+    b = sc.robot.b
     found = 0
     for j in range(len(sc.obstacles)):
         g = sc.grown(j)

@@ -8,7 +8,6 @@ against the brute-force reference planner (exact ≤ reference).
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
