@@ -33,7 +33,9 @@ from scipy.optimize import brentq
 
 from ..geometry.boundary import GrownBoundary
 from ..path import Path, Segment, wrap_angle
+from ..reeds_shepp import candidate_costs, candidate_path, free_paths
 from .edges import Candidate, Vertex
+from .jumps import _costs_of, _golden_min
 
 __all__ = ["first_contacts", "contact_edges"]
 
@@ -94,8 +96,6 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
     rotation → one swing tangent to ∂P_k of :func:`_tangent_swings`, ending at a vertex,
     with the RS words from that vertex to the other terminal.
     """
-    from ..reeds_shepp import free_paths
-
     out = []
     for seg in first_contacts(q, bj, b):
         path = Path(tuple(float(v) for v in q), (seg,), b)
@@ -177,9 +177,6 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
     golden section (mwr.graph.jumps) to 1e-12. Where the optimum of a tail is
     constrained instead (it grazes an obstacle), :func:`_tangent_swings` builds it.
     """
-    from ..reeds_shepp import candidate_costs, candidate_path
-    from .jumps import _costs_of, _golden_min
-
     x, y, th = (float(v) for v in q)
     target = np.asarray(target, dtype=float)
     h = 2 * math.pi / n
@@ -194,7 +191,6 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
             try:
                 word = candidate_path(int(wk), target, (x, y, th + float(dk)), b).reversed()
             except ValueError:                       # the word does not exist there
-                out.append(None)
                 continue
             out.append(Path((x, y, th), (Segment("P", float(dk)),) + word.segments, b))
         return out
@@ -206,5 +202,5 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
     i = i + 1
     if len(i):
         star = _golden_min(lambda z: _costs_of(w, target, configs(z), b) + b * np.abs(z), d[i] - h, d[i] + h, 1e-12)
-        result += [p for p in build(star, w) if p is not None]
+        result += build(star, w)
     return result

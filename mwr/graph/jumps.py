@@ -58,14 +58,10 @@ def boundary_configs(bj: GrownBoundary, s, c: int) -> np.ndarray:
 
 def _costs_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray:
     """Cost of candidate ``index[i]`` from q to ``configs[i]`` (NaN where it does not exist)."""
-    x, y, phi = to_local(np.asarray(q, dtype=float)[None, :], configs, b)
-    out = np.full(len(index), np.nan)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        for w in np.unique(index):
-            m = index == w
-            amounts = _evaluate(_NumpyOps, CANDIDATES[w], x[m], y[m], phi[m])
-            out[m] = b * sum(np.abs(a) for a in amounts)
-    return out
+    amounts = _amounts_of(index, q, configs, b)
+    n_segments = np.array([len(CANDIDATES[w].kinds) for w in index], dtype=int)
+    used = np.arange(amounts.shape[1])[None, :] < n_segments[:, None]     # padding columns count 0
+    return b * np.where(used, np.abs(amounts), 0.0).sum(axis=1)
 
 
 def _amounts_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray:
