@@ -52,8 +52,9 @@ parameter, written against the support function only. sd(p) = max_θ p·u(θ) �
 evaluated by a bracketed Newton iteration in θ from a nearby normal; a result that is
 stationary with a positive value is the global maximum (for a point outside O the
 normals with a positive value form an arc on which the function is unimodal). Points
-where that does not hold (inside O, or no convergence) get a certified branch and bound
-over θ: with support points X_a, X_b at the ends of a normal cell, h ≥ X·u on the cell,
+where that does not hold (inside O, or no convergence) get the shape's own exact
+``nearest_normal`` when it has one (ellipse: a monotone Newton root, see
+:mod:`mwr.geometry.ellipse`), else a certified branch and bound over θ: with support points X_a, X_b at the ends of a normal cell, h ≥ X·u on the cell,
 so h(θ) − p·u(θ) ≥ max_k (X_k − p)·u(θ), minimised in closed form. Shapes whose own
 ``nearest_normal`` is a closed form (capsule, rounded box: decided once per class by
 timing it against the Newton iteration) use it, with their own ``signed_distance``.
@@ -479,6 +480,14 @@ def _obstacles(obstacles) -> list[ConvexShape]:
 def _kinds(kinds, n: int) -> np.ndarray:
     if isinstance(kinds, str):
         kinds = list(kinds)
+    if isinstance(kinds, np.ndarray) and kinds.dtype.kind == "U" and kinds.shape == (n,):
+        out = np.full(n, -1, dtype=int)                 # batched: one comparison per letter
+        for letter, code in _KIND_CODE.items():
+            out[kinds == letter] = code
+        bad = np.nonzero(out < 0)[0]
+        if bad.size:
+            raise InvalidParameterError(f"kinds[{bad[0]}]", f"must be one of 'S', 'P', 'L', 'R', got {kinds[bad[0]]!r}")
+        return out
     try:
         ks = list(kinds)
     except TypeError:
@@ -829,6 +838,7 @@ class _Smooth:
         self.center = np.asarray(center, dtype=float)
         self.direct = _direct_normal(shape, self)
         self.own_sd = type(shape).signed_distance is not ConvexShape.signed_distance
+        self.own_normal = type(shape).nearest_normal is not ConvexShape.nearest_normal
         self._grid = None
 
     def _ell(self, p, th):
@@ -889,7 +899,9 @@ class _Smooth:
 
         The local Newton result is used when it is a stationary point with a positive
         value (then it is the global maximum, see the module docstring); other points
-        (inside O, or where the iteration failed) use the shape's ``nearest_normal``.
+        (inside O, or where the iteration failed) use the shape's own ``nearest_normal``
+        when its class overrides it (the overrides are exact: disc, ellipse, capsule,
+        rounded box), else the certified search :meth:`global_normal`.
         """
         p = np.asarray(p, dtype=float)
         if len(p) == 0:
@@ -905,9 +917,15 @@ class _Smooth:
         ell = self._ell(p, th)
         bad = ~ok | ~(ell > 0.0)
         if np.any(bad):
-            th[bad] = self.global_normal(p[bad], th[bad], ell[bad])
+            if self.own_normal:
+                th[bad] = np.asarray(self.shape.nearest_normal(p[bad]), dtype=float)
+            else:
+                th[bad] = self.global_normal(p[bad], th[bad], ell[bad])
             ell[bad] = self._ell(p[bad], th[bad])
-        return ell.copy(), th, ell
+        g = ell.copy()
+        if self.own_normal and np.any(bad):
+            g[bad] = self._value(p[bad], ell[bad])
+        return g, th, ell
 
     def global_normal(self, p: np.ndarray, seed=None, seed_value=None, tol: float = 1e-14) -> np.ndarray:
         """Certified global maximiser of f(θ) = p·u(θ) − h(θ), for any point (inside O too).

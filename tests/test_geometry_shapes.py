@@ -329,7 +329,7 @@ def disc_case(cid, c, R):
 
 def ellipse_case(cid, c, a, b, phi):
     oracle = ParamOracle([ellipse_piece(c, a, b, phi)], 4096)
-    return Case(cid, Ellipse(c, (a, b), phi), oracle.sd, oracle.ring)
+    return Case(cid, Ellipse(c, (a, b), phi), oracle.sd, oracle.ring, exact_override=True)
 
 
 def superellipse_case(cid, c, a, b, p, phi):
@@ -746,7 +746,8 @@ def test_generic_signed_distance_agrees_with_exact_override(cid):
     assert err <= 1e-12 * scale_of(shape)
 
 
-@pytest.mark.parametrize("cid", ["capsule", "capsule thin", "rounded_box", "rounded_box rectangle 6:0.2", "disc"])
+@pytest.mark.parametrize("cid", ["capsule", "capsule thin", "rounded_box", "rounded_box rectangle 6:0.2", "disc",
+                                 "ellipse", "ellipse 4:0.15"])
 def test_nearest_normal_overrides_maximise(cid):
     """The closed-form nearest normals attain max_θ p·u − h, like the generic search."""
     shape = BY_ID[cid].shape
@@ -758,6 +759,24 @@ def test_nearest_normal_overrides_maximise(cid):
     err = float(np.max(np.abs(f(shape.nearest_normal(P)) - f(ConvexShape.nearest_normal(shape, P)))))
     record("nearest normal override vs generic", cid, err)
     assert err <= 1e-12 * scale_of(shape)
+
+
+@pytest.mark.parametrize("axes", [(2.0, 0.7), (0.7, 2.0), (1.0, 1.0), (3.0, 0.05), (1.0, 1.0 - 1e-9)])
+def test_ellipse_nearest_normal_on_its_axes_and_centre(axes):
+    """The points where the nearest-point root degenerates (the axes, the centre, a circle): the exact nearest
+    normal attains the generic maximum, and the depth at the centre is the smaller semi-axis."""
+    E = Ellipse((0.4, -0.3), axes, 0.9)
+    u, v = np.array([math.cos(0.9), math.sin(0.9)]), np.array([-math.sin(0.9), math.cos(0.9)])
+    t = np.linspace(-1.5, 1.5, 301) * max(axes)
+    P = np.r_[E.center + t[:, None] * u, E.center + t[:, None] * v, [E.center]]
+    P = np.r_[P, P + 1e-12 * v, P - 1e-300 * u]
+
+    def f(theta):
+        return P[:, 0] * np.cos(theta) + P[:, 1] * np.sin(theta) - E.support(theta)
+
+    err = float(np.max(np.abs(f(E.nearest_normal(P)) - f(ConvexShape.nearest_normal(E, P)))))
+    assert err <= 1e-12 * max(axes)
+    assert abs(float(E.signed_distance(np.array(E.center))) + min(axes)) <= 1e-12
 
 
 # ======================================================================================

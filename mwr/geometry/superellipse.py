@@ -148,6 +148,20 @@ class Superellipse(ConvexShape):
     def support_dd(self, theta):
         return -(unit(theta) @ np.asarray(self.center)) + self.radius_of_curvature(theta) - self._frame(theta)[3]
 
+    def support_derivatives(self, theta):
+        """(h', h'') from one frame evaluation (the hot path of the collision evaluator's Newton iteration)."""
+        a, c = self.axes
+        q = self.q
+        theta = np.asarray(theta, dtype=float)
+        _, ct, st, g, X, Y, al, be = self._frame(theta)
+        cth, sth = np.cos(theta), np.sin(theta)
+        cx, cy = self.center
+        d1 = -sth * cx + cth * cy + (Y * ct - X * st)
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            rad = (q - 1.0) * (a * c) ** 2 * (al ** (q - 2.0)) * (be ** (q - 2.0)) / g ** 3
+        d2 = -(cth * cx + sth * cy) + rad - g
+        return d1, d2
+
     def support_point(self, theta) -> np.ndarray:
         _, _, _, _, X, Y, _, _ = self._frame(theta)
         cs, sn = math.cos(self.angle), math.sin(self.angle)
