@@ -47,7 +47,7 @@ from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, di
                           terminal_edges)
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
-from .graph.jumps import terminal_jump_edges
+from .graph.jumps import jump_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
 
@@ -238,7 +238,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     ub = _shortest_cost(graph)
     # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
     # P_j can beat ub (its cost is at least the length of its centre's trace, ≥ m_j(p_I) + m_j(p_G))
-    jumps = []
+    contacts, tasks = [], []
     skipped = 0
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
@@ -247,9 +247,10 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
             skipped += 1
             continue
         for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
-            jumps += terminal_jump_edges(name, q, j, g, b, other=other, bound=ub + 1e-9)
-            jumps += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
-                                   boundaries=[(k, scene.grown(k)) for k in range(len(scene.obstacles))])
+            tasks.append((name, q, j, g, other))
+            contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
+                                      boundaries=[(k, scene.grown(k)) for k in range(len(scene.obstacles))])
+    jumps = jump_edges(tasks, b, bound=ub + 1e-9) + contacts
     ok_j = _free_mask(jumps, scene)
     kept_j = [_goal_last(c) for c, f in zip(jumps, ok_j) if f]
     if kept_j:

@@ -20,6 +20,7 @@ the first piece; every function takes s modulo the length.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -69,6 +70,8 @@ class GrownBoundary:
     _pieces: tuple = field(init=False, repr=False, compare=False)
     _starts: np.ndarray = field(init=False, repr=False, compare=False)
     length: float = field(init=False)
+    _memo: dict = field(init=False, repr=False, compare=False, default_factory=dict)
+    _starts_py: list = field(init=False, repr=False, compare=False, default_factory=list)
 
     def __post_init__(self):
         object.__setattr__(self, "r", _validate.positive(self.r, "r (robot radius)"))
@@ -79,6 +82,7 @@ class GrownBoundary:
             s += gp.length
         object.__setattr__(self, "_pieces", tuple(pieces))
         object.__setattr__(self, "_starts", np.array([p.s0 for p in pieces]))
+        object.__setattr__(self, "_starts_py", [p.s0 for p in pieces])
         object.__setattr__(self, "length", float(s))
 
     def _grow(self, piece, s0: float) -> _Piece:
@@ -157,6 +161,35 @@ class GrownBoundary:
         idx = np.clip(np.searchsorted(self._starts, s, side="right") - 1, 0, len(self._pieces) - 1)
         return s, idx
 
+    def _scalar(self, s: float) -> tuple[float, float, float, int]:
+        """(θ, x, y, piece index) at one arc length, memoised: the graph asks for the same vertices many times.
+
+        The memo is keyed by the exact float s modulo the length, so it returns what the
+        array path would compute; it is cleared when it holds 2¹⁷ entries.
+        """
+        s = float(s) % self.length
+        hit = self._memo.get(s)
+        if hit is not None:
+            return hit
+        k = min(max(bisect.bisect_right(self._starts_py, s) - 1, 0), len(self._pieces) - 1)
+        p = self._pieces[k]
+        ds = s - p.s0
+        if p.kind == "arc":
+            th = p.n0 + ds / p.radius
+            x, y = p.center[0] + p.radius * math.cos(th), p.center[1] + p.radius * math.sin(th)
+        elif p.kind == "flat":
+            th = p.n0
+            x, y = p.center[0] + ds * p.direction[0], p.center[1] + ds * p.direction[1]
+        else:
+            th = float(self._curve_theta(p, np.array([s]))[0])
+            sp = np.asarray(self.shape.support_point(np.array([th])), dtype=float)[0]
+            x, y = float(sp[0]) + self.r * math.cos(th), float(sp[1]) + self.r * math.sin(th)
+        out = (float(th), float(x), float(y), k)
+        if len(self._memo) >= 1 << 17:
+            self._memo.clear()
+        self._memo[s] = out
+        return out
+
     def _per_piece(self, s, trailing: tuple, evaluate) -> np.ndarray:
         """Evaluate ``evaluate(piece, ds, s)`` on the arc lengths falling in each piece."""
         s, idx = self._locate(s)
@@ -175,10 +208,15 @@ class GrownBoundary:
             if p.kind == "flat":
                 return p.n0
             return self._curve_theta(p, s)
+        if np.ndim(s) == 0:
+            return np.float64(self._scalar(s)[0])
         return self._per_piece(s, (), normal)
 
     def point(self, s) -> np.ndarray:
         """Point of ∂P at arc length s, shape (..., 2)."""
+        if np.ndim(s) == 0:
+            _, x, y, _ = self._scalar(s)
+            return np.array([x, y])
         def point(p, ds, s):
             if p.kind == "arc":
                 return np.asarray(p.center) + p.radius * unit(p.n0 + ds / p.radius)
@@ -190,6 +228,9 @@ class GrownBoundary:
 
     def pose(self, s) -> np.ndarray:
         """(..., 3): point and CCW tangent heading at s together (one inversion θ(s) on smooth pieces)."""
+        if np.ndim(s) == 0:
+            th, x, y, _ = self._scalar(s)
+            return np.array([x, y, th + 0.5 * math.pi])
         def pose(p, ds, s):
             if p.kind == "arc":
                 th = p.n0 + ds / p.radius

@@ -37,7 +37,7 @@ from ..geometry.boundary import GrownBoundary
 from ..reeds_shepp import CANDIDATES, _NumpyOps, _evaluate, candidate_costs, candidate_path, to_local
 from .edges import Candidate, Vertex
 
-__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges"]
+__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges"]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -56,63 +56,114 @@ def boundary_configs(bj: GrownBoundary, s, c: int) -> np.ndarray:
     return out
 
 
+def _configs(boundaries: list, which: np.ndarray, s: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Rows (γ_k(s), τ_k(s) [+ π where c = −1]) for boundary ``boundaries[which[i]]``: one pose call per boundary."""
+    out = np.empty((len(s), 3))
+    for k in np.unique(which):
+        m = which == k
+        out[m] = boundaries[k].pose(s[m])
+    out[c != 1, 2] += math.pi
+    return out
+
+
+def _grid_poses(bj: GrownBoundary, b: float) -> tuple[np.ndarray, np.ndarray]:
+    """The grid of :func:`boundary_grid` and its poses, kept with the boundary (it depends on b only)."""
+    key = ("jump grid", b)
+    hit = bj._memo.get(key)
+    if hit is None:
+        s = boundary_grid(bj, b)
+        hit = bj._memo[key] = (s, bj.pose(s))
+    return hit
+
+
 def _costs_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray:
-    """Cost of candidate ``index[i]`` from q to ``configs[i]`` (NaN where it does not exist)."""
+    """Cost of candidate ``index[i]`` from q (one configuration, or one per row) to ``configs[i]`` (NaN: none)."""
     amounts = _amounts_of(index, q, configs, b)
-    n_segments = np.array([len(CANDIDATES[w].kinds) for w in index], dtype=int)
+    n_segments = _N_SEGMENTS[index]
     used = np.arange(amounts.shape[1])[None, :] < n_segments[:, None]     # padding columns count 0
     return b * np.where(used, np.abs(amounts), 0.0).sum(axis=1)
 
 
 def _amounts_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarray:
     """(m, 5) unit-radius segment amounts of candidate ``index[i]`` to ``configs[i]`` (NaN-padded)."""
-    x, y, phi = to_local(np.asarray(q, dtype=float)[None, :], configs, b)
+    q = np.asarray(q, dtype=float)
+    x, y, phi = to_local(q if q.ndim == 2 else q[None, :], configs, b)
     out = np.full((len(index), 5), np.nan)
     with np.errstate(invalid="ignore", divide="ignore"):
-        for w in np.unique(index):
-            m = index == w
-            for col, a in enumerate(_evaluate(_NumpyOps, CANDIDATES[w], x[m], y[m], phi[m])):
-                out[m, col] = a
+        order = np.argsort(index, kind="stable")
+        words, first = np.unique(index[order], return_index=True)
+        bounds = np.r_[first, len(order)]
+        for w, a, z in zip(words, bounds[:-1], bounds[1:]):
+            m = order[a:z]
+            for col, v in enumerate(_evaluate(_NumpyOps, CANDIDATES[w], x[m], y[m], phi[m])):
+                out[m, col] = v
     return out
 
 
-def _snap_kinks(star: np.ndarray, w: np.ndarray, q, bj: GrownBoundary, c: int, b: float, h: float) -> np.ndarray:
+_N_SEGMENTS = np.array([len(cand.kinds) for cand in CANDIDATES], dtype=int)
+
+
+def _snap_kinks(star, w, q, boundaries, which, c, b: float, h, lengths) -> np.ndarray:
     """Move minima that sit on a kink of F_w (a segment passing through zero) onto the kink exactly.
 
     Golden section can leave such a minimum off the kink with a tiny segment (g is flat
     there to second order when the neighbouring segment takes over the motion); the kink
-    is the root of that segment's amount, found by bisection on a bracket of ±100× the
-    sliver (at least 1e-6·(1 + |∂P|), at most half a grid step) to the rounding level,
-    so the path loses the segment instead of keeping a sliver.
+    is the root of that segment's amount, bracketed by ±100× the sliver (at least
+    1e-6·(1 + |∂P|), at most half a grid step) and found by the Illinois variant of
+    false position down to a bracket of 4 ulp (or an exact zero), so the path loses the
+    segment instead of keeping a sliver.
     """
-    amounts = _amounts_of(w, q, boundary_configs(bj, star, c), b)
+    amounts = _amounts_of(w, q, _configs(boundaries, which, star, c), b)
     col = np.nanargmin(np.where(np.isnan(amounts), np.inf, np.abs(amounts)), axis=1)
     rows = np.arange(len(star))
     tiny = np.abs(amounts[rows, col]) < 1e-4
     if not np.any(tiny):
         return star
     sel = np.nonzero(tiny)[0]
-    delta = np.clip(100.0 * b * np.abs(amounts[sel, col[sel]]), 1e-6 * (1.0 + bj.length), 0.5 * h)
+    delta = np.clip(100.0 * b * np.abs(amounts[sel, col[sel]]), 1e-6 * (1.0 + lengths[sel]), 0.5 * h[sel])
+    qs = q[sel]
 
-    def f(x):
-        return _amounts_of(w[sel], q, boundary_configs(bj, x, c), b)[np.arange(len(sel)), col[sel]]
+    def f(x, rows):
+        cfg = _configs(boundaries, which[sel][rows], x, c[sel][rows])
+        return _amounts_of(w[sel][rows], qs[rows], cfg, b)[np.arange(len(rows)), col[sel][rows]]
 
+    every = np.arange(len(sel))
     lo, hi = star[sel] - delta, star[sel] + delta
-    flo, fhi = f(lo), f(hi)
+    flo, fhi = f(lo, every), f(hi, every)
     ok = np.sign(flo) * np.sign(fhi) < 0
-    for _ in range(50):
-        mid = 0.5 * (lo + hi)
-        fm = f(mid)
-        left = np.sign(fm) == np.sign(flo)
-        lo, flo = np.where(left, mid, lo), np.where(left, fm, flo)
-        hi = np.where(left, hi, mid)
+    root = 0.5 * (lo + hi)
+    act = np.nonzero(ok)[0]
+    side = np.zeros(len(sel))                 # Illinois: which end was kept last (−1 lo, +1 hi)
+    for _ in range(100):
+        if act.size == 0:
+            break
+        a, z, fa, fz = lo[act], hi[act], flo[act], fhi[act]
+        x = z - fz * (z - a) / (fz - fa)
+        x = np.where((x > a) & (x < z), x, 0.5 * (a + z))
+        fx = f(x, act)
+        left = np.sign(fx) == np.sign(fa)
+        keep_side = side[act]
+        # Illinois: halve the value at the end kept twice in a row
+        fz = np.where(left & (keep_side == 1), 0.5 * fz, fz)
+        fa = np.where(~left & (keep_side == -1), 0.5 * fa, fa)
+        lo[act], flo[act] = np.where(left, x, a), np.where(left, fx, fa)
+        hi[act], fhi[act] = np.where(left, z, x), np.where(left, fz, fx)
+        side[act] = np.where(left, 1, -1)
+        root[act] = x
+        width = hi[act] - lo[act]
+        done = (fx == 0) | (width <= 4 * np.finfo(float).eps * (1.0 + np.abs(x)))
+        act = act[~done]
     out = star.copy()
-    out[sel[ok]] = 0.5 * (lo + hi)[ok]
+    out[sel[ok]] = root[ok]
     return out
 
 
-def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray:
-    """Vectorised golden-section search: a local minimiser of f in each bracket [lo, hi] (NaN = +∞)."""
+def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
+    """Vectorised golden-section search: a local minimiser of f in each bracket [lo, hi] (NaN = +∞).
+
+    ``tol``: the final bracket width (a number, or one per bracket; the iteration count
+    is set by the largest ratio of width to tolerance).
+    """
     def g(x):
         v = f(x)
         return np.where(np.isnan(v), np.inf, v)
@@ -120,8 +171,9 @@ def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray:
     x1 = z - _GOLDEN * (z - a)
     x2 = a + _GOLDEN * (z - a)
     f1, f2 = g(x1), g(x2)
-    width = float(np.max(z - a)) if len(a) else tol
-    for _ in range(max(1, math.ceil(math.log(tol / max(width, tol)) / math.log(_GOLDEN)))):
+    tol = np.broadcast_to(np.asarray(tol, dtype=float), a.shape)
+    ratio = float(np.max((z - a) / tol)) if len(a) else 1.0
+    for _ in range(max(1, math.ceil(math.log(1.0 / max(ratio, 1.0)) / math.log(_GOLDEN)))):
         left = f1 <= f2
         a, z = np.where(left, a, x1), np.where(left, x2, z)
         n1 = np.where(left, z - _GOLDEN * (z - a), x2)
@@ -142,46 +194,69 @@ def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, ot
     known path), minima that cannot lie on a cheaper path are skipped: a path through
     the jump point costs at least F_w(s) + |γ(s) − other| (the rest is at least as long
     as its centre's straight distance), and F_w at the minimum is within one grid step
-    h (the slope bound of g) of its grid value.
+    h (the slope bound of g) of its grid value. One task of :func:`jump_edges`.
     """
-    s = boundary_grid(bj, b)
-    n, h = len(s), bj.length / len(s)
-    tol = 1e-7 * (1.0 + bj.length)
-    rest = np.zeros(n) if other is None else np.hypot(*(bj.point(s) - np.asarray(other, dtype=float)[:2]).T)
+    return jump_edges([(name, q, j, bj, other)], b, bound=bound)
+
+
+def jump_edges(tasks, b: float, *, bound: float = math.inf) -> list[Candidate]:
+    """:func:`terminal_jump_edges` for many (name, q, j, ∂P_j, other) tasks at once.
+
+    The grids, the golden-section refinement and the kink snapping run on all tasks'
+    minima together (one pose evaluation per boundary and one RS formula evaluation
+    per word per step), which is what makes a query fast with many obstacles.
+    """
+    boundaries, slot = [], {}
+    for _, _, j, bj, _ in tasks:
+        if id(bj) not in slot:
+            slot[id(bj)] = len(boundaries)
+            boundaries.append(bj)
+    rows = []                                   # per minimum: task, boundary slot, c, sigma, base s, word, h
+    for t, (name, q, j, bj, other) in enumerate(tasks):
+        s, pose = _grid_poses(bj, b)
+        n, h = len(s), bj.length / len(s)
+        rest = np.zeros(n) if other is None else np.hypot(*(pose[:, :2] - np.asarray(other, dtype=float)[:2]).T)
+        qa = np.asarray(q, dtype=float)
+        for c in (1, -1):
+            cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])
+            cost = candidate_costs(qa, cfg, b)                         # (n, 44)
+            nxt = np.roll(cost, -1, axis=0)
+            prv = np.roll(cost, 1, axis=0)
+            feasible = cost + rest[:, None] - 2 * h <= bound
+            for sigma in (1.0, -1.0):
+                d_next = nxt - cost - sigma * h          # g(s_{i+1}) − g(s_i)
+                d_prev = cost - prv - sigma * h          # g(s_i) − g(s_{i−1})
+                i, w = np.nonzero((d_prev < 0) & (d_next >= 0) & feasible)
+                if len(i):
+                    rows.append((np.full(len(i), t), np.full(len(i), slot[id(bj)]), np.full(len(i), c),
+                                 np.full(len(i), sigma), s[i], w, np.full(len(i), h)))
+    if not rows:
+        return []
+    task, which, c, sigma, base, w, h = (np.concatenate(col) for col in zip(*rows))
+    q = np.array([tasks[t][1] for t in task], dtype=float)
+    lengths = np.array([boundaries[k].length for k in which])
+    tol = 1e-7 * (1.0 + lengths)
+
+    def g(x, reps=1):
+        t = (lambda v: np.tile(v, reps) if v.ndim == 1 else np.tile(v, (reps, 1))) if reps > 1 else (lambda v: v)
+        return _costs_of(t(w), t(q), _configs(boundaries, t(which), x, t(c)), b) - t(sigma) * (x - t(base))
+
+    star = _snap_kinks(_golden_min(g, base - h, base + h, tol), w, q, boundaries, which, c, b, h, lengths)
+    eps = 1e-7 * (1.0 + lengths)
+    three = g(np.r_[star, star + eps, star - eps], reps=3).reshape(3, -1)
+    g0 = three[0]
+    jump = np.maximum(np.abs(three[1] - g0), np.abs(three[2] - g0))
+    inside = (np.abs(star - base) < h - 2 * tol) & np.isfinite(g0) & (jump < 1e3 * eps)
     found: dict = {}
-    for c in (1, -1):
-        cost = candidate_costs(np.asarray(q, dtype=float), boundary_configs(bj, s, c), b)   # (n, 44)
-        nxt = np.roll(cost, -1, axis=0)
-        prv = np.roll(cost, 1, axis=0)
-        idx, words, sig = [], [], []
-        for sigma in (1.0, -1.0):
-            d_next = nxt - cost - sigma * h          # g(s_{i+1}) − g(s_i)
-            d_prev = cost - prv - sigma * h          # g(s_i) − g(s_{i−1})
-            i, w = np.nonzero((d_prev < 0) & (d_next >= 0) & (cost + rest[:, None] - 2 * h <= bound))
-            idx.append(i)
-            words.append(w)
-            sig.append(np.full(len(i), sigma))
-        i, w, sigma = np.concatenate(idx), np.concatenate(words), np.concatenate(sig)
-        if not len(i):
-            continue
-        base = s[i]
-
-        def g(x, w=w, sigma=sigma, base=base, c=c):
-            return _costs_of(w, q, boundary_configs(bj, x, c), b) - sigma * (x - base)
-
-        star = _snap_kinks(_golden_min(g, base - h, base + h, tol), w, q, bj, c, b, h)
-        g0 = g(star)
-        eps = 1e-7 * (1.0 + bj.length)
-        jump = np.maximum(np.abs(g(star + eps) - g0), np.abs(g(star - eps) - g0))
-        inside = (np.abs(star - base) < h - 2 * tol) & np.isfinite(g0) & (jump < 1e3 * eps)
-        for sk, wk in zip(star[inside], w[inside]):
-            sk = float(sk % bj.length)
-            cfg = boundary_configs(bj, sk, c)[0]
-            path = candidate_path(int(wk), q, cfg, b).simplified(tol=1e-12 * b)
-            key = (c, round(sk * 1e6 / b), tuple((g.kind, round(g.amount * 1e6)) for g in path.segments
-                                                 if abs(g.amount) > 1e-9))
-            old = found.get(key)
-            if old is None or path.cost < old.cost:
-                found[key] = Candidate(name, Vertex(j, round(sk, 12), c), path, "E5")
+    for k in np.nonzero(inside)[0]:
+        name, qk, j, bj, _ = tasks[task[k]]
+        sk = float(star[k] % bj.length)
+        ck = int(c[k])
+        cfg = boundary_configs(bj, sk, ck)[0]
+        path = candidate_path(int(w[k]), qk, cfg, b).simplified(tol=1e-12 * b)
+        key = (int(task[k]), ck, round(sk * 1e6 / b), tuple((sg.kind, round(sg.amount * 1e6))
+                                                           for sg in path.segments if abs(sg.amount) > 1e-9))
+        old = found.get(key)
+        if old is None or path.cost < old.cost:
+            found[key] = Candidate(name, Vertex(j, round(sk, 12), ck), path, "E5")
     return list(found.values())
-
