@@ -46,7 +46,15 @@ when it is inside. First contact: the first intersection of the trace with the g
 polygon's boundary, i.e. with the edges offset by r (line/line, circle/line) and the
 radius-r circles about the vertices (line/circle, circle/circle).
 
-*Every other shape* (ellipse, superellipse, capsule, ... — anything implementing
+*Capsules and rounded boxes* — closed form, as a core ⊕ disc(ρ): sd(p, K ⊕ disc(ρ)) =
+sd(p, K) − ρ for every convex K, so a rounded box is its inner rectangle (a polygon, as
+above) and a capsule its core segment, whose distance along a trace is 0 where the trace
+crosses it (orientation tests beyond their rounding error for straights, the arc–line
+intersections within the segment for arcs) and otherwise the least of the same
+end-point, vertex-projection and parallel-tangent candidates; first contacts are those
+of the polygon with the robot radius r + ρ.
+
+*Every other shape* (ellipse, superellipse, Minkowski sums, user support functions — anything implementing
 :class:`~mwr.geometry.ConvexShape`): certified branch and bound over the trace
 parameter, written against the support function only. sd(p) = max_θ p·u(θ) − h(θ) is
 evaluated by a bracketed Newton iteration in θ from a nearby normal; a result that is
@@ -73,7 +81,9 @@ certified contact-free first.
 
 Tolerances
 ----------
-Discs and polygons: exact up to rounding (about 1e-15 relative to the coordinates).
+Discs, polygons, capsules and rounded boxes: exact up to rounding (about 1e-15 relative
+to the coordinates; a straight crossing a capsule's core at an angle so small that the
+orientation tests cannot decide it reports the end-point distance, below 1e-15/angle).
 Other shapes: the reported minimum is an attained value of sd − r at the reported point
 and the true minimum is at most ``MIN_TOL`` = 1e-13 below it (the θ search for points
 inside O adds at most 1e-14). The reported first contact t_c has
@@ -104,8 +114,10 @@ import numpy as np
 from . import _validate
 from .errors import InvalidInputError, InvalidParameterError
 from .geometry.base import ConvexShape
+from .geometry.capsule import Capsule
 from .geometry.disc import Disc
 from .geometry.polygon import Polygon
+from .geometry.rounded_box import RoundedBox
 from .path import Path, Segment
 
 __all__ = ["Clearance", "PathClearance", "BatchClearance", "segment_clearance", "path_clearance",
@@ -644,8 +656,8 @@ def _disc_contact(tr: dict, center, radius: float) -> np.ndarray:
 # polygons (closed form)
 # ======================================================================================
 class _Poly:
-    def __init__(self, poly: Polygon):
-        v = np.array(poly.vertices, dtype=float)
+    def __init__(self, poly):
+        v = np.array(poly.vertices if isinstance(poly, Polygon) else poly, dtype=float)
         e = np.roll(v, -1, axis=0) - v
         ln = np.hypot(e[:, 0], e[:, 1])
         self.v, self.len = v, ln
@@ -825,6 +837,119 @@ class _Poly:
             f = _arc_frac(beta + sgn * av, A0, DA, True)
             best = np.minimum(best, np.min(np.where(okv & (f <= 1.0), f, np.inf), axis=1))
         return best
+
+
+class _Seg(_Poly):
+    """A segment [a, b] (a capsule's core) as a two-edge degenerate polygon.
+
+    The first-contact searches of :class:`_Poly` hold as they are (the offset lines of
+    the two edges within their extent and the circles about the two ends are the
+    boundary of the stadium of radius r). The distance has no inside, so point
+    distances and the minima along a trace are written here: the minimum of the
+    distance to [a, b] along a trace is 0 where the trace crosses the segment, and
+    otherwise the least of the end-point distances, the ends' distances to the trace
+    (segment: clipped projection; arc: radial projection) and, for an arc, the arc points
+    whose tangent is parallel to the segment when their foot lies on it.
+    """
+
+    def __init__(self, a, b):
+        super().__init__(np.array([a, b], dtype=float))
+        self.a, self.e = self.v[0], self.v[1] - self.v[0]
+
+    def point_sd(self, p: np.ndarray) -> np.ndarray:
+        d = p - self.a
+        t = np.clip(d @ self.t[0], 0.0, self.len[0])
+        return np.hypot(d[:, 0] - t * self.t[0, 0], d[:, 1] - t * self.t[0, 1])
+
+    def min_line(self, p0, d):
+        sd0, sd1 = self.point_sd(p0), self.point_sd(p0 + d)
+        dd = d[:, 0] ** 2 + d[:, 1] ** 2
+        wx = self.v[None, :, 0] - p0[:, None, 0]
+        wy = self.v[None, :, 1] - p0[:, None, 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fv = np.clip((wx * d[:, None, 0] + wy * d[:, None, 1]) / dd[:, None], 0.0, 1.0)
+        fv = np.where(np.isfinite(fv), fv, 0.0)
+        dv = np.hypot(wx - fv * d[:, None, 0], wy - fv * d[:, None, 1])
+        cand = np.concatenate([sd0[:, None], sd1[:, None], dv], axis=1)
+        fc = np.concatenate([np.zeros((len(p0), 1)), np.ones((len(p0), 1)), fv], axis=1)
+        j = np.argmin(cand, axis=1)
+        rows = np.arange(len(p0))
+        val, frac = cand[rows, j], fc[rows, j]
+        # A proper crossing: each segment's ends strictly on both sides of the other's line, every orientation
+        # beyond its rounding error. Otherwise an end lies on the other line to rounding, and then either it is
+        # on the other segment (a candidate above is ~0) or the segments do not cross.
+        ex, ey = self.e
+        ax, ay = self.a
+        bx, by = ax + ex, ay + ey
+        x0, y0 = p0[:, 0], p0[:, 1]
+        x1, y1 = x0 + d[:, 0], y0 + d[:, 1]
+        o0 = ex * (y0 - ay) - ey * (x0 - ax)
+        o1 = ex * (y1 - ay) - ey * (x1 - ax)
+        o2 = d[:, 0] * (ay - y0) - d[:, 1] * (ax - x0)
+        o3 = d[:, 0] * (by - y0) - d[:, 1] * (bx - x0)
+        scale = (np.abs(x0) + np.abs(y0) + np.abs(d).sum(axis=1) + abs(ax) + abs(ay) + abs(ex) + abs(ey)) ** 2
+        tol = 16 * np.finfo(float).eps * scale
+        sure = (np.abs(o0) > tol) & (np.abs(o1) > tol) & (np.abs(o2) > tol) & (np.abs(o3) > tol)
+        cross = sure & (o0 * o1 < 0) & (o2 * o3 < 0)
+        val[cross], frac[cross] = 0.0, o0[cross] / (o0[cross] - o1[cross])
+        return val, frac
+
+    def min_arc(self, c, b, a0, da, p0, p1):
+        m = len(c)
+        rows = np.arange(m)
+        sd0, sd1 = self.point_sd(p0), self.point_sd(p1)
+        wx = self.v[None, :, 0] - c[:, None, 0]
+        wy = self.v[None, :, 1] - c[:, None, 1]
+        fb = _arc_frac(np.arctan2(wy, wx), a0[:, None], da[:, None])
+        cv = np.where(fb <= 1.0, np.abs(np.hypot(wx, wy) - b[:, None]), np.inf)
+        k = c @ self.nrm.T - self.off                                   # (m, 2): signed distance of c to the line
+        fe = _arc_frac(self.nu[None, :] + math.pi, a0[:, None], da[:, None])
+        qx = c[:, None, 0] - b[:, None] * self.nrm[None, :, 0]
+        qy = c[:, None, 1] - b[:, None] * self.nrm[None, :, 1]
+        sp = (qx - self.a[0]) * self.t[0, 0] + (qy - self.a[1]) * self.t[0, 1]
+        ce = np.where((fe <= 1.0) & (sp >= 0.0) & (sp <= self.len[0]), np.abs(k - b[:, None]), np.inf)
+        cand = np.concatenate([sd0[:, None], sd1[:, None], cv, ce], axis=1)
+        fc = np.concatenate([np.zeros((m, 1)), np.ones((m, 1)), np.minimum(fb, 1.0), np.minimum(fe, 1.0)], axis=1)
+        j = np.argmin(cand, axis=1)
+        val, frac = cand[rows, j], fc[rows, j]
+        # crossings of the arc with the segment: c + b u(α) on the line, foot within [0, |e|]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            x = -k[:, 0] / b
+        ok = np.abs(x) <= 1.0
+        ac = np.arccos(np.clip(x, -1.0, 1.0))
+        first = np.full(m, np.inf)
+        for sgn in (-1.0, 1.0):
+            al = self.nu[0] + sgn * ac
+            px, py = c[:, 0] + b * np.cos(al), c[:, 1] + b * np.sin(al)
+            sp = (px - self.a[0]) * self.t[0, 0] + (py - self.a[1]) * self.t[0, 1]
+            f = _arc_frac(al, a0, da)
+            hit = ok & (sp >= 0.0) & (sp <= self.len[0]) & (f <= 1.0)
+            first = np.where(hit, np.minimum(first, f), first)
+        cross = np.isfinite(first)
+        val[cross], frac[cross] = 0.0, first[cross]
+        return val, frac
+
+
+def _core(shape: ConvexShape):
+    """(kind, core, ρ) with sd(p, shape) = sd(p, core) − ρ exactly, for the shapes checked in closed form.
+
+    Discs and polygons are their own cores (ρ = 0); a rounded box is its inner rectangle
+    ⊕ disc(ρ) and a capsule its core segment ⊕ disc(ρ), since sd(p, K ⊕ disc(ρ)) =
+    sd(p, K) − ρ for every convex K and every p. Other shapes: (``"smooth"``, None, 0).
+    """
+    if isinstance(shape, Disc):
+        return "disc", shape, 0.0
+    if isinstance(shape, Polygon):
+        return "poly", _Poly(shape), 0.0
+    if isinstance(shape, Capsule):
+        if shape.a == shape.b:
+            return "disc", Disc(shape.a, shape.radius), 0.0
+        return "poly", _Seg(shape.a, shape.b), float(shape.radius)
+    if isinstance(shape, RoundedBox):
+        ex, ey = shape.half_inner
+        corners = shape._from_frame(np.array([(ex, -ey), (ex, ey), (-ex, ey), (-ex, -ey)]))    # CCW
+        return "poly", _Poly(corners), float(shape.radius)
+    return "smooth", None, 0.0
 
 
 # ======================================================================================
@@ -1295,15 +1420,16 @@ def _bb_contact(ev: _Smooth, R: dict, r: float, fend: np.ndarray, tol: float = C
 # ======================================================================================
 # the driver
 # ======================================================================================
-def _bounding(shape: ConvexShape):
+def _bounding(shape: ConvexShape, core=None):
     """(center, outer, inner): |p − c| − outer ≤ sd(p) ≤ |p − c| − inner for every p."""
-    if isinstance(shape, Disc):
-        return np.asarray(shape.center, dtype=float), shape.radius, shape.radius
-    if isinstance(shape, Polygon):
-        v = np.array(shape.vertices, dtype=float)
+    kind, pg, rho = core if core is not None else _core(shape)
+    if kind == "disc":
+        return np.asarray(pg.center, dtype=float), pg.radius, pg.radius
+    if kind == "poly":
+        v = pg.v
         c = v.mean(axis=0)
-        pg = _Poly(shape)
-        return c, float(np.max(np.hypot(*(v - c).T))), float(max(0.0, np.min(pg.off - pg.nrm @ c)))
+        inner = 0.0 if isinstance(pg, _Seg) else float(max(0.0, np.min(pg.off - pg.nrm @ c)))
+        return c, float(np.max(np.hypot(*(v - c).T))) + rho, inner + rho
     grid = np.linspace(-math.pi, math.pi, 257)[:-1]
     sp = np.asarray(shape.support_point(grid), dtype=float)
     c = sp.mean(axis=0)                                    # in O: a mean of points of O
@@ -1341,10 +1467,11 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
 
     # bounds from a circle about each obstacle
     info = []
+    cores = [_core(ob) for ob in obstacles]
     cap = np.full(n, np.inf)
-    for ob in obstacles:
+    for ob, core in zip(obstacles, cores):
         t = time.perf_counter()
-        c, outer, inner = _bounding(ob)
+        c, outer, inner = _bounding(ob, core)
         dist, frac = _trace_to_point(tr, sl, c)
         info.append((c, outer, inner, dist, frac))
         np.minimum(cap, dist - inner, out=cap)
@@ -1361,35 +1488,34 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
         best[rr], bf[rr], bi[rr] = val[better], frac[better], i
         cap[rows] = np.minimum(cap[rows], val)
 
-    order = sorted(range(len(obstacles)), key=lambda i: (0 if isinstance(obstacles[i], Disc) else
-                                                         1 if isinstance(obstacles[i], Polygon) else 2))
-    polys, smooth = {}, {}
+    order = sorted(range(len(obstacles)), key=lambda i: ("disc", "poly", "smooth").index(cores[i][0]))
+    smooth = {}
     for i in order:
         ob = obstacles[i]
+        kind, pg, rho = cores[i]
         t = time.perf_counter()
         c, outer, inner, dist, frac = info[i]
-        if isinstance(ob, Disc):
-            update(None, dist - ob.radius, frac, i)
-        elif isinstance(ob, Polygon):
-            pg = polys[i] = _Poly(ob)
+        if kind == "disc":
+            update(None, dist - pg.radius, frac, i)
+        elif kind == "poly":
             need = dist - outer <= cap
-            for key, kind in (("point", _POINT), ("line", _LINE), ("arc", _ARC)):
+            for key, trace in (("point", _POINT), ("line", _LINE), ("arc", _ARC)):
                 s = sl[key]
                 rows = s.start + np.nonzero(need[s])[0]
                 if rows.size == 0:
                     continue
-                if kind == _POINT:
+                if trace == _POINT:
                     val, fr = pg.point_sd(tr["p0"][rows]), np.zeros(rows.size)
-                elif kind == _LINE:
+                elif trace == _LINE:
                     val, fr = pg.min_line(tr["p0"][rows], tr["d"][rows])
                 else:
                     val, fr = pg.min_arc(tr["center"][rows], tr["rad"][rows], tr["a0"][rows], tr["da"][rows],
                                          tr["p0"][rows], tr["p1"][rows])
-                update(rows, val, fr, i)
+                update(rows, val - rho, fr, i)
         clock(ob, t)
     for i in order:
         ob = obstacles[i]
-        if isinstance(ob, (Disc, Polygon)):
+        if cores[i][0] != "smooth":
             continue
         t = time.perf_counter()
         c, outer, inner, dist, frac = info[i]
@@ -1422,19 +1548,20 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
             clock(ob, t)
             continue
         R = _take(tr, rows)
-        if isinstance(ob, Disc):
-            f = _disc_contact(R, ob.center, ob.radius + r)
-        elif isinstance(ob, Polygon):
-            pg = polys[i]
+        kind, pg, rho = cores[i]
+        if kind == "disc":
+            f = _disc_contact(R, pg.center, pg.radius + r)
+        elif kind == "poly":
+            rr = r + rho
             f = np.full(rows.size, np.inf)
             sd0 = pg.point_sd(R["p0"])
-            f[sd0 <= r] = 0.0
-            lin = (R["kind"] == _LINE) & (sd0 > r)
+            f[sd0 <= rr] = 0.0
+            lin = (R["kind"] == _LINE) & (sd0 > rr)
             if np.any(lin):
-                f[lin] = pg.contact_line(R["p0"][lin], R["d"][lin], r)
-            arc = (R["kind"] == _ARC) & (sd0 > r)
+                f[lin] = pg.contact_line(R["p0"][lin], R["d"][lin], rr)
+            arc = (R["kind"] == _ARC) & (sd0 > rr)
             if np.any(arc):
-                f[arc] = pg.contact_arc(R["center"][arc], R["rad"][arc], R["a0"][arc], R["da"][arc], r)
+                f[arc] = pg.contact_arc(R["center"][arc], R["rad"][arc], R["a0"][arc], R["da"][arc], rr)
         else:
             ev = smooth[i]
             f = np.full(rows.size, np.inf)

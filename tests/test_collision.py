@@ -526,6 +526,35 @@ def test_many_obstacles_is_min_over_single():
     assert np.all(res.free == (res.min_clearance >= -1e-9))
 
 
+@pytest.mark.parametrize("shape", [geo.Capsule((0.3, -0.2), (2.1, 0.9), 0.35),
+                                   geo.Capsule((0.0, 0.0), (0.0, 1.5), 0.6),
+                                   geo.RoundedBox((0.5, 0.4), (2.4, 1.1), 0.3, 0.7),
+                                   geo.RoundedBox((0.0, 0.0), (1.0, 1.0), 0.0, -0.4)])
+def test_closed_form_cores_agree_with_the_generic_branch_and_bound(shape, monkeypatch):
+    """Capsules and rounded boxes are checked as core ⊕ disc(ρ) in closed form; the certified branch and bound over
+    the support function (the route of every other shape) must give the same minima and first contacts. The
+    segments include straights along the core segment's line (where a two-edge polygon's half-planes degenerate)."""
+    import mwr.collision as col
+
+    rng = np.random.default_rng(17)
+    q, kinds, amount, b = random_segments(rng, 3000, shape.bounding_box()[:2], 3.5, 0.8)
+    if isinstance(shape, geo.Capsule):                     # traces on the core's line, beyond and across it
+        a, e = np.array(shape.a), np.subtract(shape.b, shape.a)
+        t = rng.uniform(-2.0, 3.0, 200)
+        along = np.column_stack([a + t[:, None] * e, np.full(200, math.atan2(e[1], e[0]))])
+        q = np.r_[q, along]
+        kinds = np.r_[kinds, np.full(200, "S")]
+        amount = np.r_[amount, rng.uniform(-2.0, 2.0, 200) * float(np.hypot(*e))]
+        b = np.r_[b, np.full(200, 0.5)]
+    exact = batch_clearance(q, kinds, amount, b, [shape], 0.8)
+    monkeypatch.setattr(col, "_core", lambda s: ("smooth", None, 0.0))
+    generic = batch_clearance(q, kinds, amount, b, [shape], 0.8)
+    np.testing.assert_allclose(exact.min_clearance, generic.min_clearance, atol=1e-12, rtol=0)
+    has = ~np.isnan(exact.first_contact)
+    assert np.array_equal(has, ~np.isnan(generic.first_contact))
+    np.testing.assert_allclose(exact.first_contact[has], generic.first_contact[has], atol=1e-9, rtol=0)
+
+
 def test_rotation_in_place_is_a_point_check():
     rng = np.random.default_rng(3)
     obs, oracles = mixed_scene(rng, PRESENT)
