@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import InvalidConfigurationError, InvalidParameterError
@@ -27,8 +29,15 @@ def configurations(value, name: str) -> np.ndarray:
     return arr
 
 
+_PLAIN = (float, int, np.float64)
+
+
 def configuration(value, name: str) -> tuple[float, float, float]:
     """One configuration as a tuple of three finite floats."""
+    if type(value) is tuple and len(value) == 3 and all(type(v) in _PLAIN for v in value):
+        x, y, th = float(value[0]), float(value[1]), float(value[2])
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(th):      # the common case, without numpy
+            return x, y, th
     arr = configurations(value, name)
     if arr.ndim != 1:
         raise InvalidConfigurationError(name, f"must be one configuration of shape (3,), got shape {arr.shape}")
@@ -37,6 +46,8 @@ def configuration(value, name: str) -> tuple[float, float, float]:
 
 def positive(value, name: str, *, allow_array: bool = False):
     """A finite, strictly positive float (or array of them when ``allow_array``)."""
+    if type(value) in _PLAIN and math.isfinite(value) and value > 0:
+        return float(value)
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
