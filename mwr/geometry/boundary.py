@@ -72,6 +72,7 @@ class GrownBoundary:
     length: float = field(init=False)
     _memo: dict = field(init=False, repr=False, compare=False, default_factory=dict)
     _starts_py: list = field(init=False, repr=False, compare=False, default_factory=list)
+    _table: dict = field(init=False, repr=False, compare=False, default_factory=dict)
 
     def __post_init__(self):
         object.__setattr__(self, "r", _validate.positive(self.r, "r (robot radius)"))
@@ -83,6 +84,7 @@ class GrownBoundary:
         object.__setattr__(self, "_pieces", tuple(pieces))
         object.__setattr__(self, "_starts", np.array([p.s0 for p in pieces]))
         object.__setattr__(self, "_starts_py", [p.s0 for p in pieces])
+        object.__setattr__(self, "_table", _piece_table(pieces))
         object.__setattr__(self, "length", float(s))
 
     def _grow(self, piece, s0: float) -> _Piece:
@@ -190,6 +192,26 @@ class GrownBoundary:
         self._memo[s] = out
         return out
 
+    def _normals_points(self, s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(θ, x, y) at an array of arc lengths: arcs and flats in one vectorised pass, smooth pieces by θ(s)."""
+        s, idx = self._locate(s)
+        T = self._table
+        ds = s - T["s0"][idx]
+        rad = T["radius"][idx]
+        arc = T["arc"][idx]
+        th = T["n0"][idx] + np.where(arc, ds / np.where(arc, rad, 1.0), 0.0)
+        c, sn = np.cos(th), np.sin(th)
+        x = np.where(arc, T["cx"][idx] + rad * c, T["cx"][idx] + ds * T["dx"][idx])
+        y = np.where(arc, T["cy"][idx] + rad * sn, T["cy"][idx] + ds * T["dy"][idx])
+        for k in T["curves"]:
+            m = idx == k
+            if np.any(m):
+                p = self._pieces[k]
+                t = self._curve_theta(p, s[m])
+                xy = self.shape.support_point(t) + self.r * unit(t)
+                th[m], x[m], y[m] = t, xy[..., 0], xy[..., 1]
+        return th, x, y
+
     def _per_piece(self, s, trailing: tuple, evaluate) -> np.ndarray:
         """Evaluate ``evaluate(piece, ds, s)`` on the arc lengths falling in each piece."""
         s, idx = self._locate(s)
@@ -210,13 +232,15 @@ class GrownBoundary:
             return self._curve_theta(p, s)
         if np.ndim(s) == 0:
             return np.float64(self._scalar(s)[0])
-        return self._per_piece(s, (), normal)
+        return self._normals_points(s)[0]
 
     def point(self, s) -> np.ndarray:
         """Point of ∂P at arc length s, shape (..., 2)."""
         if np.ndim(s) == 0:
             _, x, y, _ = self._scalar(s)
             return np.array([x, y])
+        _, x, y = self._normals_points(s)
+        return np.stack([x, y], axis=-1)
         def point(p, ds, s):
             if p.kind == "arc":
                 return np.asarray(p.center) + p.radius * unit(p.n0 + ds / p.radius)
@@ -231,6 +255,8 @@ class GrownBoundary:
         if np.ndim(s) == 0:
             th, x, y, _ = self._scalar(s)
             return np.array([x, y, th + 0.5 * math.pi])
+        th, x, y = self._normals_points(s)
+        return np.stack([x, y, th + 0.5 * math.pi], axis=-1)
         def pose(p, ds, s):
             if p.kind == "arc":
                 th = p.n0 + ds / p.radius
@@ -339,6 +365,19 @@ class GrownBoundary:
                 total += float(np.sum(_gl_integral(integrand, edges[:-1], edges[1:])))
                 total += float(hp(p.n1) * hd(p.n1) - hp(p.n0) * hd(p.n0))
         return 0.5 * total
+
+
+def _piece_table(pieces) -> dict:
+    """Per-piece arrays for vectorised evaluation: arcs (centre, radius) and flats (start, direction)."""
+    arc = np.array([p.kind == "arc" for p in pieces])
+    flat = [p.kind == "flat" for p in pieces]
+    return {"s0": np.array([p.s0 for p in pieces]), "n0": np.array([p.n0 for p in pieces]), "arc": arc,
+            "radius": np.array([p.radius if p.kind == "arc" else 0.0 for p in pieces]),
+            "cx": np.array([p.center[0] if p.kind != "curve" else 0.0 for p in pieces]),
+            "cy": np.array([p.center[1] if p.kind != "curve" else 0.0 for p in pieces]),
+            "dx": np.array([p.direction[0] if f else 0.0 for p, f in zip(pieces, flat)]),
+            "dy": np.array([p.direction[1] if f else 0.0 for p, f in zip(pieces, flat)]),
+            "curves": [k for k, p in enumerate(pieces) if p.kind == "curve"]}
 
 
 def grow(shape: ConvexShape, r: float) -> GrownBoundary:
