@@ -151,29 +151,41 @@ def build_graph(scene: Scene) -> SceneGraph:
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
+    from .graph.edges import pair_edges       # E1 and E2 of a pair from one set of tangents and vertices
     t0 = time.perf_counter()
     b = scene.robot.b
     n = len(scene.obstacles)
     e1, e2_groups, e3 = [], [], []
     for j in range(n):
         for k in range(j + 1, n):
-            e1 += bitangent_edges(j, scene.grown(j), k, scene.grown(k), b)
-            e2_groups += reversal_edges(j, scene.grown(j), k, scene.grown(k), b)
+            c1, g2 = pair_edges(j, scene.grown(j), k, scene.grown(k), b)
+            e1 += c1
+            e2_groups += g2
             e3 += equal_angle_edges(j, scene.grown(j), k, scene.grown(k), b)
     t1 = time.perf_counter()
     keep = [c for c, ok in zip(e1, _free_mask(e1, scene)) if ok]
     keep += [c for c, ok in zip(e3, _free_mask(e3, scene)) if ok]
-    flat = [c for g in e2_groups for c in g]
-    ok2 = _free_mask(flat, scene)
-    i = 0
+    # E2: every placement checked in one batch from its junctions; a Path only for the first free one
+    first = np.cumsum([0] + [len(g.segments) for g in e2_groups])      # flat index of each group's placement 0
+    starts, kinds, amounts, owner = [], [], [], []
+    for g, f in zip(e2_groups, first):
+        for i, segs in enumerate(g.segments):
+            for q, seg in zip(g.junctions(i), segs):
+                starts.append(q)
+                kinds.append(seg.kind)
+                amounts.append(seg.amount)
+                owner.append(f + i)
+    free2 = np.ones(first[-1], dtype=bool)
+    if starts:
+        res = batch_clearance(np.array(starts), kinds, np.array(amounts), b, scene.obstacles, scene.robot.r,
+                              contact=False)
+        free2[np.asarray(owner)[~res.free]] = False
     e2_kept = 0
-    for g in e2_groups:                        # first free placement of each reversal edge
-        for c, ok in zip(g, ok2[i:i + len(g)]):
-            if ok:
-                keep.append(c)
-                e2_kept += 1
-                break
-        i += len(g)
+    for g, f in zip(e2_groups, first):        # first free placement of each reversal edge
+        ok = np.flatnonzero(free2[f:f + len(g.segments)])
+        if len(ok):
+            keep.append(g.candidate(int(ok[0])))
+            e2_kept += 1
     t2 = time.perf_counter()
     counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept),
               "E3": (len(e3), sum(c.family == "E3" for c in keep))}

@@ -31,8 +31,8 @@ from ..path import Path, Segment, wrap_angle
 from ..reeds_shepp import free_paths
 from .tangents import common_tangents
 
-__all__ = ["Vertex", "Candidate", "vertex_at", "bitangent_edges", "reversal_edges", "boundary_edges",
-           "terminal_edges", "direct_edges"]
+__all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "bitangent_edges",
+           "reversal_edges", "reversal_groups", "pair_edges", "boundary_edges", "terminal_edges", "direct_edges"]
 
 
 @dataclass(frozen=True, order=True)
@@ -58,49 +58,99 @@ class Candidate:
         return self.path.cost
 
 
+def _wrap(t: float) -> float:
+    """:func:`mwr.path.wrap_angle` for one float (the same operations, without numpy)."""
+    return math.pi - (math.pi - t) % (2.0 * math.pi)
+
+
 def vertex_at(boundary: GrownBoundary, obstacle: int, point, heading: float) -> tuple[Vertex, tuple]:
     """The vertex at the ∂P point nearest ``point`` whose tangent class matches ``heading``.
 
     Returns the vertex and its exact configuration (boundary point, heading kept continuous
     with ``heading``).
     """
-    point = np.asarray(point, dtype=float)
-    s = _s_of_tangent_point(boundary, point, heading)
-    tau = float(boundary.heading(s))
-    c = 1 if math.cos(heading - tau) > 0 else -1
-    p = boundary.point(s)
-    th = tau + (0.0 if c == 1 else math.pi)
-    th = heading + wrap_angle(th - heading)
-    return Vertex(obstacle, round(s, 12), c), (float(p[0]), float(p[1]), th)
+    return vertices_at(boundary, obstacle, [point], [heading])[0]
 
 
-def _s_of_tangent_point(boundary: GrownBoundary, point: np.ndarray, heading: float) -> float:
-    """Arc length of ``point`` ∈ ∂P where the tangent direction is ``heading`` (mod π).
+def vertices_at(boundary: GrownBoundary, obstacle: int, points, headings) -> list[tuple[Vertex, tuple]]:
+    """:func:`vertex_at` for m points and headings at once (one inverse-normal and one pose call)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    headings = np.asarray(headings, dtype=float).ravel()
+    if not len(points):
+        return []
+    s = _s_of_tangent_points(boundary, points, headings)
+    pose = boundary.pose(s)
+    out = []
+    for si, (x, y, tau), h in zip(s.tolist(), pose.tolist(), headings.tolist()):
+        c = 1 if math.cos(h - tau) > 0 else -1
+        th = tau + (0.0 if c == 1 else math.pi)
+        out.append((Vertex(obstacle, round(si, 12), c), (x, y, h + _wrap(th - h))))
+    return out
+
+
+def _s_of_tangent_points(boundary: GrownBoundary, points: np.ndarray, headings: np.ndarray) -> np.ndarray:
+    """Arc lengths of ``points`` ∈ ∂P where the tangent directions are ``headings`` (mod π).
 
     The outward normal there is heading ∓ π/2, so ∂P's inverse normal map gives s
-    directly (closed form on arcs, Newton on smooth pieces); on a flat the normal does
-    not fix the point, and the nearest-point map is used.
+    directly (closed form on arcs, Newton on smooth pieces): of the two candidates the one
+    whose point is nearer, if within 1e-9·(1 + |p|∞); on a flat the normal does not fix the
+    point, and the nearest-point map is used.
     """
-    cands = boundary.s_at_normal(np.array([heading - 0.5 * math.pi, heading + 0.5 * math.pi]))
-    pts = boundary.point(cands)
-    err = np.hypot(*(pts - point).T)
-    i = int(np.argmin(err))
-    if err[i] <= 1e-9 * (1.0 + float(np.max(np.abs(point)))):
-        return float(cands[i])
-    s, _ = boundary.nearest(point)
-    return float(s)
+    cands = boundary.s_at_normal(np.column_stack([headings - 0.5 * math.pi, headings + 0.5 * math.pi]))
+    d = boundary.point(cands) - points[:, None, :]
+    err = np.hypot(d[..., 0], d[..., 1])
+    i = np.argmin(err, axis=1)
+    rows = np.arange(len(points))
+    s = cands[rows, i]
+    far = ~(err[rows, i] <= 1e-9 * (1.0 + np.max(np.abs(points), axis=1)))
+    if np.any(far):
+        s[far] = boundary.nearest(points[far])[0]
+    return s
 
 
-def bitangent_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float) -> list[Candidate]:
-    """E1: for each common tangent, S+ along it in one heading and S- in the opposite heading."""
+def _junctions(q, segments, b: float) -> list[tuple]:
+    """Configurations at the segment boundaries from q, exactly as :class:`mwr.Path` computes them."""
+    out = [q]
+    for seg in segments:
+        q = seg.end(q, b)
+        out.append(q)
+    return out
+
+
+def _pair_vertices(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, tangents) -> list[tuple]:
+    """Per common tangent (p_a ∈ ∂P_j, p_b ∈ ∂P_k, θ = direction p_a → p_b, θ' = direction p_b → p_a):
+    the vertices of p_a with headings θ, θ + π, θ' + π and of p_b with θ, θ + π, θ'."""
+    if not tangents:
+        return []
+    th = [t.heading for t in tangents]
+    back = [math.atan2(t.p_a[1] - t.p_b[1], t.p_a[0] - t.p_b[0]) for t in tangents]
+    pa = np.repeat([t.p_a for t in tangents], 3, axis=0)
+    pb = np.repeat([t.p_b for t in tangents], 3, axis=0)
+    va = vertices_at(bj, j, pa, [h for a, z in zip(th, back) for h in (a, a + math.pi, z + math.pi)])
+    vb = vertices_at(bk, k, pb, [h for a, z in zip(th, back) for h in (a, a + math.pi, z)])
+    return [(tuple(va[3 * i:3 * i + 3]), tuple(vb[3 * i:3 * i + 3]), th[i], back[i]) for i in range(len(tangents))]
+
+
+def _tangents(bj: GrownBoundary, bk: GrownBoundary, tangents):
+    return common_tangents(bj.shape, bj.r, bk.shape, bk.r) if tangents is None else tangents
+
+
+def bitangent_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float, *,
+                    tangents=None) -> list[Candidate]:
+    """E1: for each common tangent, S+ along it in one heading and S- in the opposite heading.
+
+    ``tangents``: the pair's :func:`common_tangents`, if already computed.
+    """
+    tangents = _tangents(bj, bk, tangents)
+    return _bitangents(j, k, b, tangents, _pair_vertices(j, bj, k, bk, tangents))
+
+
+def _bitangents(j, k, b, tangents, verts) -> list[Candidate]:
     out = []
-    for t in common_tangents(bj.shape, bj.r, bk.shape, bk.r):
-        th = t.heading
-        for heading, gear in ((th, 1.0), (th + math.pi, -1.0)):
-            vj, qj = vertex_at(bj, j, t.p_a, heading)
-            vk, _ = vertex_at(bk, k, t.p_b, heading)
-            path = Path(qj, (Segment("S", gear * t.length),), b)
-            out.append(Candidate(vj, vk, path, "E1"))
+    for t, (va, vb, _, _) in zip(tangents, verts):
+        for i, gear in ((0, 1.0), (1, -1.0)):
+            path = Path(va[i][1], (Segment("S", gear * t.length),), b)
+            out.append(Candidate(va[i][0], vb[i][0], path, "E1"))
     return out
 
 
@@ -109,32 +159,72 @@ def _arch(side: int) -> tuple[Segment, Segment]:
     return (Segment("L", q), Segment("R", -q)) if side > 0 else (Segment("R", q), Segment("L", -q))
 
 
-def reversal_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float,
-                   fractions=(0.0, 1.0, 0.5, 0.25, 0.75)) -> list[list[Candidate]]:
+@dataclass(frozen=True)
+class ReversalGroup:
+    """One E2 edge u → v and its placements (arch side, slide fraction) in the order to try.
+
+    ``segments[i]`` is placement i: S_{d1} · arch · S_{d3} with the zero-length straights
+    dropped (what ``Path.simplified(tol=0)`` leaves); all placements cost
+    |p_v − p_u| + (π − 2)b. Paths are built only on request (:meth:`candidate`).
+    """
+
+    u: Vertex
+    v: Vertex
+    start: tuple
+    segments: tuple
+    b: float
+
+    def junctions(self, i: int) -> list[tuple]:
+        """Configurations at the boundaries of placement i's segments (as its Path has them)."""
+        return _junctions(self.start, self.segments[i], self.b)
+
+    def candidate(self, i: int) -> Candidate:
+        return Candidate(self.u, self.v, Path(self.start, self.segments[i], self.b), "E2")
+
+
+def reversal_groups(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float, *, tangents=None,
+                    fractions=(0.0, 1.0, 0.5, 0.25, 0.75), _verts=None) -> list[ReversalGroup]:
     """E2: (p_j, θ) → (p_k, θ + π) by S_{d1} · arch · S_{d3}, d1 + d3 = |p_k − p_j| − 2b (MATH.md §6).
 
-    Returns, per tangent orientation, the list of placements (all of equal cost
-    |p_k − p_j| + (π − 2)b) in the order to try; the planner keeps the first free one.
+    One group per tangent orientation with |p_k − p_j| ≥ 2b; the placements are both
+    arch sides times ``fractions`` (d1 = f · (|p_k − p_j| − 2b)); the planner keeps the
+    first free one.
     """
+    tangents = _tangents(bj, bk, tangents)
+    verts = _pair_vertices(j, bj, k, bk, tangents) if _verts is None else _verts
+    arches = {side: _arch(side) for side in (1, -1)}
     groups = []
-    for t in common_tangents(bj.shape, bj.r, bk.shape, bk.r):
-        for (ia, ba, pa), (ib, bb_, pb) in (((j, bj, t.p_a), (k, bk, t.p_b)), ((k, bk, t.p_b), (j, bj, t.p_a))):
+    for t, (vj, vk, th, back) in zip(tangents, verts):
+        for pa, pb, (va, qa), (vb, _) in ((t.p_a, t.p_b, vj[0], vk[1]), (t.p_b, t.p_a, vk[2], vj[2])):
             d = np.subtract(pb, pa)
             length = float(np.hypot(*d))
             if length < 2 * b:
                 continue
-            th = math.atan2(d[1], d[0])
-            va, qa = vertex_at(ba, ia, pa, th)
-            vb, _ = vertex_at(bb_, ib, pb, th + math.pi)
             free = length - 2 * b
-            group = []
+            placements = []
             for side in (1, -1):
                 for f in fractions:
                     d1 = f * free
-                    segs = (Segment("S", d1),) + _arch(side) + (Segment("S", -(free - d1)),)
-                    group.append(Candidate(va, vb, Path(qa, segs, b).simplified(tol=0.0), "E2"))
-            groups.append(group)
+                    segs = (Segment("S", d1),) + arches[side] + (Segment("S", -(free - d1)),)
+                    placements.append(tuple(s for s in segs if abs(s.amount) > 0.0))
+            groups.append(ReversalGroup(va, vb, qa, tuple(placements), float(b)))
     return groups
+
+
+def reversal_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float,
+                   fractions=(0.0, 1.0, 0.5, 0.25, 0.75), *, tangents=None) -> list[list[Candidate]]:
+    """E2 as lists of candidates: per tangent orientation, the placements of :func:`reversal_groups`
+    (all of equal cost |p_k − p_j| + (π − 2)b) in the order to try."""
+    return [[g.candidate(i) for i in range(len(g.segments))]
+            for g in reversal_groups(j, bj, k, bk, b, tangents=tangents, fractions=fractions)]
+
+
+def pair_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float, *,
+               tangents=None) -> tuple[list[Candidate], list[ReversalGroup]]:
+    """E1 candidates and E2 groups of one obstacle pair, from one set of common tangents and vertices."""
+    tangents = _tangents(bj, bk, tangents)
+    verts = _pair_vertices(j, bj, k, bk, tangents)
+    return _bitangents(j, k, b, tangents, verts), reversal_groups(j, bj, k, bk, b, tangents=tangents, _verts=verts)
 
 
 def boundary_edges(j: int, bj: GrownBoundary, vertices, b: float) -> list[Candidate]:

@@ -36,60 +36,113 @@ import numpy as np
 
 from ..geometry.boundary import GrownBoundary
 from ..path import Path, Segment
-from .edges import Candidate, Vertex
+from .edges import Candidate, Vertex, _junctions, _wrap
 from .jumps import boundary_grid
 
-__all__ = ["equal_angle_residuals", "equal_angle_roots", "equal_angle_edges"]
+__all__ = ["equal_angle_residuals", "equal_angle_roots", "equal_angle_roots_all", "equal_angle_edges"]
 
 
 def equal_angle_residuals(bj: GrownBoundary, bk: GrownBoundary, s, t, b: float, n: int) -> np.ndarray:
     """(m, 2) residuals of the E3 equations (module docstring) at arc lengths s on ∂P_j, t on ∂P_k."""
-    a, z = bj.pose(s), bk.pose(t)
+    return _residuals(bj.pose(s), bk.pose(t), b, n)
+
+
+def _residuals(a: np.ndarray, z: np.ndarray, b: float, n) -> np.ndarray:
+    """The residuals from the poses (x, y, τ) of the two points; ``n`` an arch count or an array of them."""
     p, q, tj, tk = a[:, :2], z[:, :2], a[:, 2], z[:, 2]
     d = q - p
     dist = np.hypot(d[:, 0], d[:, 1])
     psi = np.arctan2(d[:, 1], d[:, 0])
-    tilt = np.sin(tj + tk - 2.0 * psi) if n % 2 else np.sin(tj - tk)
+    if np.ndim(n):
+        tilt = np.where(n % 2 == 1, np.sin(tj + tk - 2.0 * psi), np.sin(tj - tk))
+    else:
+        tilt = np.sin(tj + tk - 2.0 * psi) if n % 2 else np.sin(tj - tk)
     return np.column_stack([tilt, dist - 2.0 * n * b * (1.0 - np.abs(np.sin(tj - psi)))])
+
+
+def _grid(bj: GrownBoundary, b: float, per_b: int) -> tuple[np.ndarray, np.ndarray]:
+    """The seed grid (:func:`boundary_grid`, spacing ≤ b/per_b) and its poses, kept with the boundary."""
+    key = ("equal-angle grid", b, per_b)
+    hit = bj._memo.get(key)
+    if hit is None:
+        s = boundary_grid(bj, b, per_b=per_b)
+        hit = bj._memo[key] = (s, bj.pose(s))
+    return hit
 
 
 def equal_angle_roots(bj: GrownBoundary, bk: GrownBoundary, b: float, n: int, *, per_b: int = 16,
                       iterations: int = 40, tol: float = 1e-11) -> list[tuple[float, float]]:
     """Roots (s, t) of :func:`equal_angle_residuals` (module docstring: seeding and tolerance)."""
-    sj, sk = boundary_grid(bj, b, per_b=per_b), boundary_grid(bk, b, per_b=per_b)
-    hj, hk = bj.length / len(sj), bk.length / len(sk)
-    pj, pk = bj.point(sj), bk.point(sk)
-    dist = np.hypot(pj[:, None, 0] - pk[None, :, 0], pj[:, None, 1] - pk[None, :, 1])
-    ii, kk = np.nonzero(dist <= 2 * n * b + 2 * (hj + hk))
-    if not len(ii):
-        return []
-    r = equal_angle_residuals(bj, bk, sj[ii], sk[kk], b, n)
-    norm = np.full(dist.shape, np.inf)
-    norm[ii, kk] = np.max(np.abs(r), axis=1)
-    seed = np.isfinite(norm)                     # grid local minima of the residual norm (periodic)
+    return equal_angle_roots_all(bj, bk, b, (n,), per_b=per_b, iterations=iterations, tol=tol)[n]
+
+
+def _seeds(norm_of, ii, kk, shape, bound):
+    """Grid pairs (ii, kk) where the residual norm is ≤ ``bound`` and ≤ its 8 neighbours' (periodic; inf off the pairs)."""
+    norm = np.full(shape, np.inf)
+    norm[ii, kk] = norm_of
+    ok = norm_of <= bound
     for di in (-1, 0, 1):
         for dk in (-1, 0, 1):
             if di or dk:
-                seed &= norm <= np.roll(np.roll(norm, di, axis=0), dk, axis=1)
-    seed &= norm <= 4.0 * (hj + hk) * (1.0 + n)
-    si, ki = np.nonzero(seed)
-    s, t = sj[si], sk[ki]
+                ok &= norm_of <= norm[(ii - di) % shape[0], (kk - dk) % shape[1]]
+    return ii[ok], kk[ok]
+
+
+def equal_angle_roots_all(bj: GrownBoundary, bk: GrownBoundary, b: float, ns=(1, 2), *, per_b: int = 16,
+                          iterations: int = 40, tol: float = 1e-11) -> dict:
+    """:func:`equal_angle_roots` for several arch counts at once: {n: roots}.
+
+    Every seed is iterated on its own (the Newton steps of different seeds and arch counts
+    share only the pose evaluations), so the roots are those of one count at a time.
+    """
+    sj, aj = _grid(bj, b, per_b)
+    sk, ak = _grid(bk, b, per_b)
+    hj, hk = bj.length / len(sj), bk.length / len(sk)
+    out = {n: [] for n in ns}
+    if not ns:
+        return out
+    reach = 2 * max(ns) * b + 2 * (hj + hk)
+    pj, pk = aj[:, :2], ak[:, :2]
+    lo, hi = pk.min(axis=0) - reach, pk.max(axis=0) + reach      # only grid points within reach of the other set
+    rows = np.flatnonzero(np.all((pj >= lo) & (pj <= hi), axis=1))
+    lo, hi = pj[rows].min(axis=0, initial=np.inf) - reach, pj[rows].max(axis=0, initial=-np.inf) + reach
+    cols = np.flatnonzero(np.all((pk >= lo) & (pk <= hi), axis=1))
+    if not len(rows) or not len(cols):
+        return out
+    dist = np.hypot(pj[rows, None, 0] - pk[None, cols, 0], pj[rows, None, 1] - pk[None, cols, 1])
+    seeds_s, seeds_t, seeds_n = [], [], []
+    for n in ns:
+        ri, ci = np.nonzero(dist <= 2 * n * b + 2 * (hj + hk))
+        if not len(ri):
+            continue
+        ii, kk = rows[ri], cols[ci]
+        r = _residuals(aj[ii], ak[kk], b, n)
+        si, ki = _seeds(np.max(np.abs(r), axis=1), ii, kk, (len(sj), len(sk)), 4.0 * (hj + hk) * (1.0 + n))
+        seeds_s.append(sj[si])
+        seeds_t.append(sk[ki])
+        seeds_n.append(np.full(len(si), float(n)))
+    if not seeds_s:
+        return out
+    s, t, nn = np.concatenate(seeds_s), np.concatenate(seeds_t), np.concatenate(seeds_n)
     cap = 0.5 * max(hj, hk)
     eps = 1e-7 * (1.0 + max(bj.length, bk.length))
     s0, t0 = s.copy(), t.copy()
-    done_s, done_t = [], []
+    done = []
     for _ in range(iterations):
-        if not len(s):
+        m = len(s)
+        if not m:
             break
-        r = equal_angle_residuals(bj, bk, s, t, b, n)
+        a = bj.pose(np.concatenate([s, s + eps]))            # at s, and at s + eps for the Jacobian
+        z = bk.pose(np.concatenate([t, t + eps]))
+        r = _residuals(a[:m], z[:m], b, nn)
         conv = np.all(np.abs(r) <= tol, axis=1)
-        done_s.append(s[conv])
-        done_t.append(t[conv])
-        s, t, s0, t0, r = s[~conv], t[~conv], s0[~conv], t0[~conv], r[~conv]
+        done.append((s[conv], t[conv], nn[conv]))
+        live = ~conv
+        s, t, s0, t0, nn, r = s[live], t[live], s0[live], t0[live], nn[live], r[live]
         if not len(s):
             break
-        js = (equal_angle_residuals(bj, bk, s + eps, t, b, n) - r) / eps
-        jt = (equal_angle_residuals(bj, bk, s, t + eps, b, n) - r) / eps
+        js = (_residuals(a[m:][live], z[:m][live], b, nn) - r) / eps
+        jt = (_residuals(a[:m][live], z[m:][live], b, nn) - r) / eps
         det = js[:, 0] * jt[:, 1] - jt[:, 0] * js[:, 1]
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             ds = -(jt[:, 1] * r[:, 0] - jt[:, 0] * r[:, 1]) / det
@@ -98,13 +151,17 @@ def equal_angle_roots(bj: GrownBoundary, bk: GrownBoundary, b: float, n: int, *,
             s, t = s + scale * ds, t + scale * dt
         # drop what diverges or leaves the neighbourhood of its seed (it belongs to another seed)
         keep = np.isfinite(s) & np.isfinite(t) & (np.abs(s - s0) <= 4 * hj) & (np.abs(t - t0) <= 4 * hk)
-        s, t, s0, t0 = s[keep], t[keep], s0[keep], t0[keep]
-    s, t = np.concatenate(done_s) if done_s else np.zeros(0), np.concatenate(done_t) if done_t else np.zeros(0)
-    ok = np.ones(len(s), dtype=bool)
-    roots: dict = {}
-    for a, z in zip(np.mod(s[ok], bj.length), np.mod(t[ok], bk.length)):
-        roots.setdefault((round(a / hj), round(z / hk)), (float(a), float(z)))
-    return list(roots.values())
+        s, t, s0, t0, nn = s[keep], t[keep], s0[keep], t0[keep], nn[keep]
+    if not done:
+        return out
+    s, t, nn = (np.concatenate(v) for v in zip(*done))
+    for n in ns:
+        m = nn == n
+        roots: dict = {}
+        for a, z in zip(np.mod(s[m], bj.length), np.mod(t[m], bk.length)):
+            roots.setdefault((round(a / hj), round(z / hk)), (float(a), float(z)))
+        out[n] = list(roots.values())
+    return out
 
 
 def _arch_segments(first: str, gear: int, amount: float, n: int) -> tuple[Segment, ...]:
@@ -122,23 +179,27 @@ def equal_angle_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: f
                       n_max: int = 2) -> list[Candidate]:
     """E3 candidates between ∂P_j and ∂P_k for arch counts 1..n_max (module docstring)."""
     out = []
-    for n in range(1, n_max + 1):
-        for s, t in equal_angle_roots(bj, bk, b, n):
-            p, q = bj.point(s), bk.point(t)
-            tau_k = float(bk.heading(t))
-            psi = math.atan2(q[1] - p[1], q[0] - p[0])
+    for n, roots in equal_angle_roots_all(bj, bk, b, tuple(range(1, n_max + 1))).items():
+        if not roots:
+            continue
+        st = np.array(roots)
+        for (s, t), (px, py, tau_j), (qx, qy, tau_k) in zip(roots, bj.pose(st[:, 0]).tolist(),
+                                                            bk.pose(st[:, 1]).tolist()):
+            psi = math.atan2(qy - py, qx - px)
             for cj in (1, -1):
-                th = float(bj.heading(s)) + (0.0 if cj == 1 else math.pi)
+                th = tau_j + (0.0 if cj == 1 else math.pi)
                 alpha = math.asin(min(1.0, abs(math.sin(th - psi))))
                 amount = 0.5 * math.pi - alpha
                 if amount <= 1e-12:
                     continue
                 for first in ("L", "R"):
                     for gear in (1, -1):
-                        path = Path((float(p[0]), float(p[1]), th), _arch_segments(first, gear, amount, n), b)
-                        e = path.end
-                        if math.hypot(e[0] - q[0], e[1] - q[1]) > 1e-9 or abs(math.sin(e[2] - tau_k)) > 1e-9:
+                        segs = _arch_segments(first, gear, amount, n)
+                        ex, ey, eth = _junctions((px, py, th), segs, b)[-1]
+                        eth = _wrap(eth)
+                        if math.hypot(ex - qx, ey - qy) > 1e-9 or abs(math.sin(eth - tau_k)) > 1e-9:
                             continue
-                        ck = 1 if math.cos(e[2] - tau_k) > 0 else -1
+                        ck = 1 if math.cos(eth - tau_k) > 0 else -1
+                        path = Path((px, py, th), segs, b)
                         out.append(Candidate(Vertex(j, round(s, 12), cj), Vertex(k, round(t, 12), ck), path, "E3"))
     return out

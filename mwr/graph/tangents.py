@@ -51,25 +51,40 @@ class Tangent:
 
 
 def _roots(f, grid: np.ndarray) -> list[float]:
+    """Roots of f on the grid: a node where f = 0, or a sign change refined by Brent (xtol, rtol 1e-15)."""
     vals = f(grid)
+    lo, hi = vals[:-1], vals[1:]
     out = []
-    for i in range(len(grid) - 1):
-        a, b = vals[i], vals[i + 1]
-        if a == 0.0:
+    for i in np.flatnonzero((lo == 0.0) | (lo * hi < 0.0)):
+        if lo[i] == 0.0:
             out.append(float(grid[i]))
-        elif a * b < 0.0:
+        else:
             out.append(brentq(lambda t: float(f(np.array(t))), grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15))
     return out
 
 
+_FLATS: dict = {}
+
+
+def _flats(shape: ConvexShape) -> tuple:
+    """(normal, (2, 2) end points) of the shape's flat pieces, kept per shape object (shapes are immutable)."""
+    hit = _FLATS.get(id(shape))
+    if hit is None or hit[0] is not shape:
+        if len(_FLATS) >= 1024:
+            _FLATS.clear()
+        flats = tuple((piece.normal, np.array([piece.p0, piece.p1], dtype=float))
+                      for piece in shape.pieces() if isinstance(piece, Flat))
+        hit = _FLATS[id(shape)] = (shape, flats)
+    return hit[1]
+
+
 def _touch(shape: ConvexShape, rho: float, phi: float, toward: np.ndarray) -> np.ndarray:
     """Support point of shape ⊕ disc(ρ) with normal φ; on an edge with that normal, the end nearest ``toward``."""
-    p = shape.support_point(np.array(phi)) + rho * unit(np.array(phi))
-    for piece in shape.pieces():
-        if isinstance(piece, Flat) and abs(math.remainder(piece.normal - phi, 2 * math.pi)) <= 1e-12:
-            ends = np.array([piece.p0, piece.p1]) + rho * unit(np.array(phi))
+    for normal, ends in _flats(shape):
+        if abs(math.remainder(normal - phi, 2 * math.pi)) <= 1e-12:
+            ends = ends + rho * unit(np.array(phi))
             return ends[np.argmin(np.hypot(*(ends - toward).T))]
-    return p
+    return shape.support_point(np.array(phi)) + rho * unit(np.array(phi))
 
 
 def common_tangents(a: ConvexShape, rho_a: float, b: ConvexShape, rho_b: float) -> list[Tangent]:
