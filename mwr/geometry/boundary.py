@@ -59,6 +59,7 @@ class _Piece:
     panels: np.ndarray | None = None   # curve: panel edges in θ
     cum_h: np.ndarray | None = None    # curve: ∫ h from n0 to each panel edge
     edge_s: np.ndarray | None = None   # curve: arc length at each panel edge
+    edge_dt: np.ndarray | None = None  # curve: dθ/ds = 1/(h + h'' + r) at each panel edge (NaN where unusable)
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,10 @@ class GrownBoundary:
         hd = piece.shape.support_d
         edge_s = s0 + hd(edges) - hd(piece.n0) + cum + r * (edges - piece.n0)
         length = float(edge_s[-1] - s0)
-        return _Piece("curve", s0, length, piece.n0, piece.n1, panels=edges, cum_h=cum, edge_s=edge_s)
+        with np.errstate(all="ignore"):
+            rate = piece.shape.support(edges) + piece.shape.support_dd(edges) + r
+            dt = np.where(np.isfinite(rate) & (rate > 0), 1.0 / rate, np.nan)
+        return _Piece("curve", s0, length, piece.n0, piece.n1, panels=edges, cum_h=cum, edge_s=edge_s, edge_dt=dt)
 
     # --- smooth pieces: s(θ) and θ(s) -----------------------------------------------------
     def _curve_s(self, p: _Piece, theta: np.ndarray) -> np.ndarray:
@@ -137,7 +141,14 @@ class GrownBoundary:
         j = np.clip(np.searchsorted(edge_s, s, side="right") - 1, 0, len(p.panels) - 2)
         lo, hi = p.panels[j].copy(), p.panels[j + 1].copy()
         s_lo, s_hi = edge_s[j], edge_s[j + 1]
-        t = lo + (hi - lo) * np.clip((s - s_lo) / np.where(s_hi > s_lo, s_hi - s_lo, 1.0), 0, 1)
+        ds = np.where(s_hi > s_lo, s_hi - s_lo, 1.0)
+        u = np.clip((s - s_lo) / ds, 0, 1)
+        t = lo + (hi - lo) * u
+        # a better start (only a start: Newton below decides): the cubic Hermite interpolant of θ(s) on the panel
+        u2, u3 = u * u, u * u * u
+        herm = ((2 * u3 - 3 * u2 + 1) * lo + (u3 - 2 * u2 + u) * ds * p.edge_dt[j]
+                + (-2 * u3 + 3 * u2) * hi + (u3 - u2) * ds * p.edge_dt[j + 1])
+        t = np.where(np.isfinite(herm) & (herm >= lo) & (herm <= hi), herm, t)
         tol = 1e-13 * (1 + self.length)
         shape = np.shape(t)
         todo = np.arange(t.size)                 # iterate only on the points not yet converged
