@@ -151,16 +151,14 @@ def build_graph(scene: Scene) -> SceneGraph:
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
-    from .graph.edges import pair_edges       # E1 and E2 of a pair from one set of tangents and vertices
+    from .graph.edges import all_pair_edges   # E1 and E2 of all pairs: tangents solved together, vertices batched
     t0 = time.perf_counter()
     b = scene.robot.b
     n = len(scene.obstacles)
-    e1, e2_groups, e3 = [], [], []
+    e1, e2_groups = all_pair_edges([scene.grown(j) for j in range(n)], b)
+    e3 = []
     for j in range(n):
         for k in range(j + 1, n):
-            c1, g2 = pair_edges(j, scene.grown(j), k, scene.grown(k), b)
-            e1 += c1
-            e2_groups += g2
             e3 += equal_angle_edges(j, scene.grown(j), k, scene.grown(k), b)
     t1 = time.perf_counter()
     keep = [c for c, ok in zip(e1, _free_mask(e1, scene)) if ok]

@@ -29,10 +29,10 @@ from ..geometry.disc import Disc
 from ..loose import loose_paths
 from ..path import Path, Segment, wrap_angle
 from ..reeds_shepp import free_paths
-from .tangents import common_tangents
+from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "bitangent_edges",
-           "reversal_edges", "reversal_groups", "pair_edges", "boundary_edges", "terminal_edges", "direct_edges"]
+           "reversal_edges", "reversal_groups", "pair_edges", "all_pair_edges", "boundary_edges", "terminal_edges", "direct_edges"]
 
 
 @dataclass(frozen=True, order=True)
@@ -117,18 +117,58 @@ def _junctions(q, segments, b: float) -> list[tuple]:
     return out
 
 
+def _requests(tangents) -> tuple:
+    """The (point, heading) vertex requests of a pair's tangents (see :func:`_pair_vertices`)."""
+    th = [t.heading for t in tangents]
+    back = [math.atan2(t.p_a[1] - t.p_b[1], t.p_a[0] - t.p_b[0]) for t in tangents]
+    pa = [t.p_a for t in tangents for _ in range(3)]
+    pb = [t.p_b for t in tangents for _ in range(3)]
+    ha = [h for x, z in zip(th, back) for h in (x, x + math.pi, z + math.pi)]
+    hb = [h for x, z in zip(th, back) for h in (x, x + math.pi, z)]
+    return pa, ha, pb, hb, th, back
+
+
+def _assemble(va: list, vb: list, th: list, back: list) -> list[tuple]:
+    return [(tuple(va[3 * i:3 * i + 3]), tuple(vb[3 * i:3 * i + 3]), th[i], back[i]) for i in range(len(th))]
+
+
 def _pair_vertices(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, tangents) -> list[tuple]:
     """Per common tangent (p_a ∈ ∂P_j, p_b ∈ ∂P_k, θ = direction p_a → p_b, θ' = direction p_b → p_a):
     the vertices of p_a with headings θ, θ + π, θ' + π and of p_b with θ, θ + π, θ'."""
     if not tangents:
         return []
-    th = [t.heading for t in tangents]
-    back = [math.atan2(t.p_a[1] - t.p_b[1], t.p_a[0] - t.p_b[0]) for t in tangents]
-    pa = np.repeat([t.p_a for t in tangents], 3, axis=0)
-    pb = np.repeat([t.p_b for t in tangents], 3, axis=0)
-    va = vertices_at(bj, j, pa, [h for a, z in zip(th, back) for h in (a, a + math.pi, z + math.pi)])
-    vb = vertices_at(bk, k, pb, [h for a, z in zip(th, back) for h in (a, a + math.pi, z)])
-    return [(tuple(va[3 * i:3 * i + 3]), tuple(vb[3 * i:3 * i + 3]), th[i], back[i]) for i in range(len(tangents))]
+    pa, ha, pb, hb, th, back = _requests(tangents)
+    return _assemble(vertices_at(bj, j, pa, ha), vertices_at(bk, k, pb, hb), th, back)
+
+
+def all_pair_edges(boundaries, b: float) -> tuple[list[Candidate], list[ReversalGroup]]:
+    """E1 candidates and E2 groups of every pair j < k of ``boundaries`` (pair order, as :func:`pair_edges`).
+
+    The common tangents of all pairs are solved together (:func:`common_tangents_many`) and
+    the vertices of each boundary computed in one :func:`vertices_at` call.
+    """
+    n = len(boundaries)
+    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    tangents = common_tangents_many([(boundaries[j].shape, boundaries[j].r, boundaries[k].shape, boundaries[k].r)
+                                     for j, k in pairs])
+    points: list[list] = [[] for _ in range(n)]
+    headings: list[list] = [[] for _ in range(n)]
+    spans = []
+    for (j, k), ts in zip(pairs, tangents):
+        pa, ha, pb, hb, th, back = _requests(ts)
+        spans.append((len(points[j]), len(points[k]), th, back))
+        points[j] += pa
+        headings[j] += ha
+        points[k] += pb
+        headings[k] += hb
+    verts = [vertices_at(boundaries[i], i, points[i], headings[i]) for i in range(n)]
+    e1, e2 = [], []
+    for (j, k), ts, (oj, ok, th, back) in zip(pairs, tangents, spans):
+        m = 3 * len(ts)
+        pv = _assemble(verts[j][oj:oj + m], verts[k][ok:ok + m], th, back)
+        e1 += _bitangents(j, k, b, ts, pv)
+        e2 += reversal_groups(j, boundaries[j], k, boundaries[k], b, tangents=ts, _verts=pv)
+    return e1, e2
 
 
 def _tangents(bj: GrownBoundary, bk: GrownBoundary, tangents):
