@@ -10,8 +10,8 @@ runs Dijkstra (networkx). The query is searched twice: first with the closed-for
 families (E5 of the form ``C S``), whose cost ``ub`` bounds the answer; then the generic
 E5 jump edges (first variation, :mod:`mwr.graph.jumps`) and the E8 contact edges
 (:mod:`mwr.graph.contacts`) are added for every obstacle
-that a path cheaper than ``ub`` can touch (cost ≥ m_j(p_I) + m_j(p_G), the centre's
-straight distance) and the search is repeated. The answer is verified again before it
+that a path cheaper than ``ub`` can touch (cost ≥ min over p ∈ ∂P_j of |p_I − p| + |p − p_G|,
+the length of the centre's trace through p) and the search is repeated. The answer is verified again before it
 is returned: collision-free (primitive segments by the exact check; boundary arcs are
 free by construction, since a point of ∂P_j is at distance r from O_j and, the grown
 obstacles being disjoint, farther than r from every other O_i), the end equal to the
@@ -47,7 +47,7 @@ from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, di
                           terminal_edges)
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
-from .graph.jumps import jump_edges
+from .graph.jumps import _grid_poses, jump_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
 
@@ -247,13 +247,12 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     graph, e4 = _graph(base, scene, b)
     ub = _shortest_cost(graph)
     # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
-    # P_j can beat ub (its cost is at least the length of its centre's trace, ≥ m_j(p_I) + m_j(p_G))
+    # P_j can beat ub (its cost is at least the length of its centre's trace through ∂P_j, _touch_bound)
     contacts, tasks = [], []
     skipped = 0
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
-        lb = float(g.signed_distance(np.array(q0[:2]))) + float(g.signed_distance(np.array(q1[:2])))
-        if lb > ub + 1e-9:
+        if _touch_bound(g, b, q0, q1) > ub + 1e-9:
             skipped += 1
             continue
         for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
@@ -264,7 +263,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     ok_j = _free_mask(jumps, scene)
     kept_j = [_goal_last(c) for c, f in zip(jumps, ok_j) if f]
     if kept_j:
-        graph, e4 = _graph(base + kept_j, scene, b)
+        e4 += _extend(graph, kept_j, scene, b)
     t3 = time.perf_counter()
 
     counts = dict(sg.counts)
@@ -305,6 +304,39 @@ def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Grap
     for c in e4:
         _add(graph, c)
     return graph, e4
+
+
+def _touch_bound(g, b: float, q0, q1) -> float:
+    """A lower bound of the cost of any path from q0 to q1 whose centre touches ∂P.
+
+    The cost is at least the length of the centre's trace (cost rate max(|v|, b|ω|) ≥ |v|),
+    so at least min over p ∈ ∂P of |p0 − p| + |p − p1|. That function of the arc length is
+    2-Lipschitz, so its minimum over the jump grid (spacing h) minus h bounds it below.
+    """
+    s, pose = _grid_poses(g, b)
+    h = g.length / len(s)
+    d = np.hypot(pose[:, 0] - q0[0], pose[:, 1] - q0[1]) + np.hypot(pose[:, 0] - q1[0], pose[:, 1] - q1[1])
+    return float(d.min()) - h
+
+
+def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float) -> list[Candidate]:
+    """Add free candidates to the graph and the E4 edges of the obstacles that gained vertices.
+
+    The E4 edges already there stay: an edge between two vertices that are no longer
+    consecutive is still a motion along ∂P (through the new vertex), of the same cost as
+    the chain of the new edges.
+    """
+    before = {v for v in graph.nodes if isinstance(v, Vertex)}
+    for c in candidates:
+        _add(graph, c)
+    vertices = [v for v in graph.nodes if isinstance(v, Vertex)]
+    changed = {v.obstacle for v in vertices if v not in before}
+    e4 = []
+    for j in sorted(changed):
+        e4 += boundary_edges(j, scene.grown(j), [v for v in vertices if v.obstacle == j], b)
+    for c in e4:
+        _add(graph, c)
+    return e4
 
 
 def _goal_last(c: Candidate) -> Candidate:
