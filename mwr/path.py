@@ -173,6 +173,7 @@ class Path:
     segments: tuple[Segment, ...]
     b: float
     _junctions: np.ndarray = field(init=False, repr=False, compare=False)
+    _cost: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "start", _validate.configuration(self.start, "start"))
@@ -188,6 +189,7 @@ class Path:
             q = s.end(q, self.b)
             junctions.append(q)
         object.__setattr__(self, "_junctions", np.array(junctions, dtype=float))
+        object.__setattr__(self, "_cost", float(sum(s.cost(self.b) for s in segs)))
 
     # --- construction -----------------------------------------------------------------
     @classmethod
@@ -204,8 +206,8 @@ class Path:
     # --- measures ---------------------------------------------------------------------
     @property
     def cost(self) -> float:
-        """Total wheel rotation J (seed eq. 4): the sum of the segments' costs."""
-        return float(sum(s.cost(self.b) for s in self.segments))
+        """Total wheel rotation J (seed eq. 4): the sum of the segments' costs (summed once, at construction)."""
+        return self._cost
 
     @property
     def duration(self) -> float:
