@@ -151,7 +151,7 @@ def build_graph(scene: Scene) -> SceneGraph:
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
-    from .graph.edges import all_pair_edges   # E1 and E2 of all pairs: tangents solved together, vertices batched
+    from .graph.edges import all_pair_edges, first_free   # E1/E2 of all pairs at once
     t0 = time.perf_counter()
     b = scene.robot.b
     n = len(scene.obstacles)
@@ -163,27 +163,12 @@ def build_graph(scene: Scene) -> SceneGraph:
     t1 = time.perf_counter()
     keep = [c for c, ok in zip(e1, _free_mask(e1, scene)) if ok]
     keep += [c for c, ok in zip(e3, _free_mask(e3, scene)) if ok]
-    # E2: every placement checked in one batch from its junctions; a Path only for the first free one
-    first = np.cumsum([0] + [len(g.segments) for g in e2_groups])      # flat index of each group's placement 0
-    starts, kinds, amounts, owner = [], [], [], []
-    for g, f in zip(e2_groups, first):
-        for i, segs in enumerate(g.segments):
-            for q, seg in zip(g.junctions(i), segs):
-                starts.append(q)
-                kinds.append(seg.kind)
-                amounts.append(seg.amount)
-                owner.append(f + i)
-    free2 = np.ones(first[-1], dtype=bool)
-    if starts:
-        res = batch_clearance(np.array(starts), kinds, np.array(amounts), b, scene.obstacles, scene.robot.r,
-                              contact=False)
-        free2[np.asarray(owner)[~res.free]] = False
-    e2_kept = 0
-    for g, f in zip(e2_groups, first):        # first free placement of each reversal edge
-        ok = np.flatnonzero(free2[f:f + len(g.segments)])
-        if len(ok):
-            keep.append(g.candidate(int(ok[0])))
-            e2_kept += 1
+    # E2: the first free placement of each reversal edge; rows from closed-form junctions, a Path only for it
+    def check(starts, kinds, amounts):
+        return batch_clearance(starts, kinds, amounts, b, scene.obstacles, scene.robot.r, contact=False).free
+    chosen = first_free(e2_groups, check)
+    keep += [g.candidate(int(i)) for g, i in zip(e2_groups, chosen) if i >= 0]
+    e2_kept = int(np.sum(chosen >= 0))
     t2 = time.perf_counter()
     counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept),
               "E3": (len(e3), sum(c.family == "E3" for c in keep))}

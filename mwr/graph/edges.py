@@ -32,7 +32,7 @@ from ..reeds_shepp import free_paths
 from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "bitangent_edges",
-           "reversal_edges", "reversal_groups", "pair_edges", "all_pair_edges", "boundary_edges", "terminal_edges", "direct_edges"]
+           "reversal_edges", "reversal_groups", "pair_edges", "all_pair_edges", "reversal_rows", "first_free", "boundary_edges", "terminal_edges", "direct_edges"]
 
 
 @dataclass(frozen=True, order=True)
@@ -199,27 +199,43 @@ def _arch(side: int) -> tuple[Segment, Segment]:
     return (Segment("L", q), Segment("R", -q)) if side > 0 else (Segment("R", q), Segment("L", -q))
 
 
+_SIDES = (1, -1)
+_ARCHES = {side: _arch(side) for side in _SIDES}
+
+
 @dataclass(frozen=True)
 class ReversalGroup:
-    """One E2 edge u → v and its placements (arch side, slide fraction) in the order to try.
+    """One E2 edge u → v and its placements in the order to try: arch side +1 then −1, each
+    with d1 = f · free for f in ``fractions`` (free = |p_v − p_u| − 2b).
 
-    ``segments[i]`` is placement i: S_{d1} · arch · S_{d3} with the zero-length straights
-    dropped (what ``Path.simplified(tol=0)`` leaves); all placements cost
-    |p_v − p_u| + (π − 2)b. Paths are built only on request (:meth:`candidate`).
+    Placement i is S_{d1} · arch · S_{−(free − d1)} with the zero-length straights dropped
+    (what ``Path.simplified(tol=0)`` leaves); all placements cost |p_v − p_u| + (π − 2)b.
+    Paths are built only on request (:meth:`candidate`).
     """
 
     u: Vertex
     v: Vertex
     start: tuple
-    segments: tuple
+    free: float
     b: float
+    fractions: tuple
+
+    @property
+    def count(self) -> int:
+        return len(_SIDES) * len(self.fractions)
+
+    def segments(self, i: int) -> tuple[Segment, ...]:
+        side, f = _SIDES[i // len(self.fractions)], self.fractions[i % len(self.fractions)]
+        d1 = f * self.free
+        segs = (Segment("S", d1),) + _ARCHES[side] + (Segment("S", -(self.free - d1)),)
+        return tuple(s for s in segs if abs(s.amount) > 0.0)
 
     def junctions(self, i: int) -> list[tuple]:
         """Configurations at the boundaries of placement i's segments (as its Path has them)."""
-        return _junctions(self.start, self.segments[i], self.b)
+        return _junctions(self.start, self.segments(i), self.b)
 
     def candidate(self, i: int) -> Candidate:
-        return Candidate(self.u, self.v, Path(self.start, self.segments[i], self.b), "E2")
+        return Candidate(self.u, self.v, Path(self.start, self.segments(i), self.b), "E2")
 
 
 def reversal_groups(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float, *, tangents=None,
@@ -232,7 +248,6 @@ def reversal_groups(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: flo
     """
     tangents = _tangents(bj, bk, tangents)
     verts = _pair_vertices(j, bj, k, bk, tangents) if _verts is None else _verts
-    arches = {side: _arch(side) for side in (1, -1)}
     groups = []
     for t, (vj, vk, th, back) in zip(tangents, verts):
         for pa, pb, (va, qa), (vb, _) in ((t.p_a, t.p_b, vj[0], vk[1]), (t.p_b, t.p_a, vk[2], vj[2])):
@@ -240,22 +255,90 @@ def reversal_groups(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: flo
             length = float(np.hypot(*d))
             if length < 2 * b:
                 continue
-            free = length - 2 * b
-            placements = []
-            for side in (1, -1):
-                for f in fractions:
-                    d1 = f * free
-                    segs = (Segment("S", d1),) + arches[side] + (Segment("S", -(free - d1)),)
-                    placements.append(tuple(s for s in segs if abs(s.amount) > 0.0))
-            groups.append(ReversalGroup(va, vb, qa, tuple(placements), float(b)))
+            groups.append(ReversalGroup(va, vb, qa, length - 2 * b, float(b), tuple(fractions)))
     return groups
+
+
+def reversal_rows(groups, gi, pi) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Collision rows of placements ``pi[m]`` of ``groups[gi[m]]``: (starts (N, 3), kinds, amounts, owner m).
+
+    The starts are bitwise those of the placements' Paths: a straight along heading θ0
+    ends at x0 + d·cos θ0, and each arch swing adds an offset that depends on the
+    heading only (the same for every placement of a group and side), so the sums are
+    formed in the same order as :meth:`mwr.Segment.end` forms them.
+    """
+    gi, pi = np.asarray(gi, dtype=int), np.asarray(pi, dtype=int)
+    if not len(gi):
+        return np.zeros((0, 3)), np.zeros(0, dtype="U1"), np.zeros(0), np.zeros(0, dtype=int)
+    nf = len(groups[0].fractions)
+    if any(len(g.fractions) != nf for g in groups):
+        raise ValueError("reversal_rows: all groups must have the same number of fractions")
+    consts = []
+    for g in groups:
+        x, y, th = g.start
+        row = [x, y, th, math.cos(th), math.sin(th), g.free, *g.fractions]
+        for side in _SIDES:                        # offsets and headings of the two swings (from the origin)
+            s1, s2 = _ARCHES[side]
+            x1, y1, th1 = s1.end((0.0, 0.0, th), g.b)
+            x2, y2, th2 = s2.end((0.0, 0.0, th1), g.b)
+            row += [x1, y1, th1, x2, y2, th2]
+        consts.append(row)
+    c = np.array(consts, dtype=float).reshape(len(groups), -1)[gi]
+    side = pi // max(nf, 1)                           # 0: arch side +1, 1: side −1
+    base = 6 + nf
+    arch = np.where((side == 0)[:, None], c[:, base:base + 6], c[:, base + 6:base + 12])
+    x0, y0, th0, cos0, sin0, free = c[:, :6].T
+    d1 = c[np.arange(len(gi)), 6 + pi % max(nf, 1)] * free
+    d3 = -(free - d1)
+    moved = d1 != 0.0
+    x1 = np.where(moved, x0 + d1 * cos0, x0)
+    y1 = np.where(moved, y0 + d1 * sin0, y0)
+    x2, y2 = x1 + arch[:, 0], y1 + arch[:, 1]
+    x3, y3 = x2 + arch[:, 3], y2 + arch[:, 4]
+    q = 0.5 * math.pi
+    first = np.where(side == 0, "L", "R")
+    second = np.where(side == 0, "R", "L")
+    owner = np.arange(len(gi))
+    blocks = [(moved, np.column_stack([x0, y0, th0]), np.full(len(gi), "S"), d1),
+              (np.ones(len(gi), bool), np.column_stack([x1, y1, th0]), first, np.full(len(gi), q)),
+              (np.ones(len(gi), bool), np.column_stack([x2, y2, arch[:, 2]]), second, np.full(len(gi), -q)),
+              (d3 != 0.0, np.column_stack([x3, y3, arch[:, 5]]), np.full(len(gi), "S"), d3)]
+    starts = np.concatenate([s[m] for m, s, _, _ in blocks])
+    kinds = np.concatenate([k[m] for m, _, k, _ in blocks]).astype("U1")
+    amounts = np.concatenate([a[m] for m, _, _, a in blocks])
+    owners = np.concatenate([owner[m] for m, _, _, _ in blocks])
+    return starts, kinds, amounts, owners
+
+
+def first_free(groups, check) -> np.ndarray:
+    """Index of the first free placement of each group (−1: none).
+
+    ``check(starts, kinds, amounts)`` returns the free mask of collision rows; every
+    placement of every group goes into one call. (Checking the first placements first and
+    the rest only for the groups they leave undecided saves rows but not time here: about
+    half of the groups have no free placement at all, and each call has a fixed cost.)
+    """
+    chosen = np.full(len(groups), -1)
+    if not groups:
+        return chosen
+    gi = np.repeat(np.arange(len(groups)), [g.count for g in groups])
+    pi = np.concatenate([np.arange(g.count) for g in groups])
+    starts, kinds, amounts, owner = reversal_rows(groups, gi, pi)
+    free = np.ones(len(gi), dtype=bool)
+    free[owner[~np.asarray(check(starts, kinds, amounts), dtype=bool)]] = False
+    first = np.concatenate([[0], np.cumsum([g.count for g in groups])])
+    for n, (a, z) in enumerate(zip(first[:-1], first[1:])):
+        hit = np.flatnonzero(free[a:z])
+        if len(hit):
+            chosen[n] = hit[0]
+    return chosen
 
 
 def reversal_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float,
                    fractions=(0.0, 1.0, 0.5, 0.25, 0.75), *, tangents=None) -> list[list[Candidate]]:
     """E2 as lists of candidates: per tangent orientation, the placements of :func:`reversal_groups`
     (all of equal cost |p_k − p_j| + (π − 2)b) in the order to try."""
-    return [[g.candidate(i) for i in range(len(g.segments))]
+    return [[g.candidate(i) for i in range(g.count)]
             for g in reversal_groups(j, bj, k, bk, b, tangents=tangents, fractions=fractions)]
 
 
