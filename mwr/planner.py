@@ -48,6 +48,7 @@ from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, di
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import _grid_poses, jump_edges
+from .graph.touches import touch_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
 
@@ -60,10 +61,11 @@ class JumpPoint:
 
     ``free_piece`` is the extremal of the adjoining maximal free piece (S/P/L/R segments);
     ``lambda3`` and ``phi`` are its λ3 and (φ1, φ2) at the jump point. ``kind`` is
-    "tangent" where the adjoining boundary piece is motion along ∂P (or a touch), and
-    "rotation" where it is a rotation in place at a contact point (mwr.graph.contacts;
-    the loose boundary piece of seed Lemma 5, with the heading free and the costate
-    allowed to jump).
+    "tangent" where the adjoining boundary piece is motion along ∂P (or a touch at a
+    segment's end), "rotation" where it is a rotation in place at a contact point
+    (mwr.graph.contacts; the loose boundary piece of seed Lemma 5, with the heading free
+    and the costate allowed to jump), and "touch" where a free motion grazes ∂P inside
+    a segment (mwr.graph.touches; the costate may jump there too).
     """
 
     obstacle: int
@@ -120,18 +122,23 @@ class SceneGraph:
 
 def _free_mask(candidates: list[Candidate], scene: Scene) -> np.ndarray:
     """Exact collision check of every candidate's primitive segments at once."""
-    if not candidates:
+    return _paths_free([c.path for c in candidates], scene)
+
+
+def _paths_free(paths: list[Path], scene: Scene) -> np.ndarray:
+    """Whether each path's primitive segments are free, by one batched exact collision check."""
+    if not paths:
         return np.zeros(0, dtype=bool)
     starts, kinds, amounts, owner = [], [], [], []
-    for i, c in enumerate(candidates):
-        q = c.path.junctions
-        for k, seg in enumerate(c.path.segments):
+    for i, path in enumerate(paths):
+        q = path.junctions
+        for k, seg in enumerate(path.segments):
             if isinstance(seg, Segment):
                 starts.append(q[k])
                 kinds.append(seg.kind)
                 amounts.append(seg.amount)
                 owner.append(i)
-    free = np.ones(len(candidates), dtype=bool)
+    free = np.ones(len(paths), dtype=bool)
     if starts and scene.obstacles:
         res = batch_clearance(np.array(starts), kinds, np.array(amounts), scene.robot.b, scene.obstacles,
                               scene.robot.r, contact=False)
@@ -249,6 +256,14 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     kept_j = [_goal_last(c) for c, f in zip(jumps, ok_j) if f]
     if kept_j:
         e4 += _extend(graph, kept_j, scene, b)
+    # E9 touches (mwr.graph.touches) against the second search's cost
+    ub2 = _shortest_cost(graph)
+    near = [(j, scene.grown(j)) for j in range(len(scene.obstacles))
+            if _touch_bound(scene.grown(j), b, q0, q1) <= ub2 + 1e-9]
+    touches = touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene)) if near else []
+    kept_9 = [_goal_last(c) for c, f in zip(touches, _free_mask(touches, scene)) if f]
+    if kept_9:
+        e4 += _extend(graph, kept_9, scene, b)
     t3 = time.perf_counter()
 
     counts = dict(sg.counts)
@@ -256,6 +271,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     for fam, pool, kept in (("E5", terminals + [c for c in jumps if c.family == "E5"],
                              kept_t + [c for c in kept_j if c.family == "E5"]),
                             ("E8", [c for c in jumps if c.family == "E8"], [c for c in kept_j if c.family == "E8"]),
+                            ("E9", touches, kept_9),
                             ("E6", [c for c in direct if c.family == "E6"], [c for c in kept_d if c.family == "E6"]),
                             ("E7", [c for c in direct if c.family == "E7"], [c for c in kept_d if c.family == "E7"])):
         counts[fam] = (len(pool), len(kept))
@@ -377,6 +393,41 @@ def _on_boundary(scene: Scene, point) -> tuple[int, float]:
     return j, float(abs(m[j]))
 
 
+def _split_at_touches(path: Path, scene: Scene, tol: float = 1e-9) -> tuple[Path, set]:
+    """The path with its primitive segments cut where they touch an obstacle inside (E9 touches).
+
+    A touch is a minimum of the clearance to one obstacle that is ≤ ``tol`` at an interior
+    point of a segment (away from its ends by more than 1e-9 of its duration); returns
+    the cut path and the indices of the junctions that are touches.
+    """
+    q = path.junctions
+    prim = [k for k, seg in enumerate(path.segments) if isinstance(seg, Segment) and seg.kind != "P"]
+    cuts: dict = {}
+    if prim:
+        starts = np.array([q[k] for k in prim])
+        kinds = [path.segments[k].kind for k in prim]
+        amounts = np.array([path.segments[k].amount for k in prim])
+        for ob in scene.obstacles:
+            res = batch_clearance(starts, kinds, amounts, path.b, [ob], scene.robot.r, contact=False)
+            for k, m, f in zip(prim, res.min_clearance, res.fraction):
+                if m <= tol and 1e-9 < f < 1 - 1e-9:
+                    cuts.setdefault(k, set()).add(float(f))
+    if not cuts:
+        return path, set()
+    segs, touch = [], set()
+    for k, seg in enumerate(path.segments):
+        if k not in cuts:
+            segs.append(seg)
+            continue
+        prev = 0.0
+        for f in sorted(cuts[k]):
+            segs.append(Segment(seg.kind, (f - prev) * seg.amount))
+            touch.add(len(segs))
+            prev = f
+        segs.append(Segment(seg.kind, (1.0 - prev) * seg.amount))
+    return Path(path.start, tuple(segs), path.b), touch
+
+
 def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     """Jump points of a planned path: every junction where a free piece meets ∂P_j.
 
@@ -384,11 +435,15 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     boundary arcs (B) and rotations in place at a contact point (a P segment whose
     centre lies on ∂P), kind "tangent" and "rotation" respectively. A free piece that
     touches ∂P_j at its end (clearance 0 there) counts as well, so a bitangent touching
-    an obstacle without following it gives a join and a leave.
+    an obstacle without following it gives a join and a leave. A segment that touches an
+    obstacle inside (an E9 touch, or the second contact that bounds one) is cut there:
+    kind "touch", where the costate may jump (a state constraint active at one instant)
+    and each side is an extremal of its own.
     """
     out: list[JumpPoint] = []
     if not scene.obstacles:
         return out
+    path, touches = _split_at_touches(path, scene)
     q = path.junctions
     segs = path.segments
 
@@ -406,7 +461,7 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     while k < len(segs):
         if kinds[k] is None:
             j = k
-            while j + 1 < len(segs) and kinds[j + 1] is None:
+            while j + 1 < len(segs) and kinds[j + 1] is None and (j + 1) not in touches:
                 j += 1
             runs.append((k, j))
             k = j + 1
@@ -422,7 +477,7 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
             j, dist = _on_boundary(scene, point)
             if dist > 1e-7:
                 continue
-            kind = kinds[idx] if joins else kinds[idx - 1]
+            kind = "touch" if idx in touches else (kinds[idx] if joins else kinds[idx - 1])
             g = scene.grown(j)
             s, _ = g.nearest(point[:2])
             tau = float(g.heading(s))

@@ -26,9 +26,7 @@ from .conftest import heading_error
 LEMMA_TOL = 1e-6
 
 FAST = [(seed, 1 + seed % 3) for seed in range(24)]
-SLOW_KNOWN = {1167: "exact 23.124491 > reference 23.122380: the reference touches ∂P_2 in the middle of a swing "
-                    "(R S R·R L S R, no boundary travel) with the optimum bound by collision elsewhere; the "
-                    "graph has no family for a touch whose position is fixed by a second contact"}
+SLOW_KNOWN: dict = {}     # seed -> reason, for a known gap (strict xfail); empty since the E9 touches fixed 1167
 SLOW = [pytest.param(seed, 1 + seed % 8, marks=pytest.mark.xfail(strict=True, reason=SLOW_KNOWN[seed]))
         if seed in SLOW_KNOWN else (seed, 1 + seed % 8) for seed in range(1000, 1200)]
 
@@ -56,6 +54,12 @@ def check_lemmas(p):
         if jp.kind == "rotation":
             # a rotation in place at a contact (mwr.graph.contacts): the heading is free and
             # the costate may jump; each adjoining free piece is an extremal on its own
+            assert ext is not None and ext.residual <= 1e-9 and ext.max_abs_phi <= 1 + LEMMA_TOL, jp
+            continue
+        if jp.kind == "touch":
+            # a graze inside a segment (mwr.graph.touches, or the second contact bounding one): the
+            # motion is tangent to ∂P there, the costate may jump, each side is an extremal on its own
+            assert jp.tangent_error <= 1e-7, jp
             assert ext is not None and ext.residual <= 1e-9 and ext.max_abs_phi <= 1 + LEMMA_TOL, jp
             continue
         assert jp.tangent_error <= 1e-9
@@ -111,6 +115,20 @@ def test_loose_departure_from_a_boundary_arc_is_locally_optimal_by_the_ocp(fast_
 def test_shipped_plans_satisfy_the_jump_lemmas(name):
     p = mwr.plan(scenes.load(name))
     check_lemmas(p)
+
+
+def test_touch_fixed_by_a_second_contact_beats_the_reference():
+    """random_scene(1167, 8): the reference planner found R S R·R L S R, touching ∂P_2 inside a swing with no
+    boundary travel, its position fixed where the second swing starts to cut into P_2. The E9 touch family
+    (mwr.graph.touches) must reach it; its jump points are touches with an extremal on each side."""
+    sc = random_scene(1167, 8)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    check_lemmas(p)
+    assert p.counts["E9"][1] > 0
+    assert sum(jp.kind == "touch" for jp in p.jump_points) >= 2
+    ref = plan_reference(sc, resolution=8)
+    assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)
 
 
 @pytest.mark.parametrize("seed", [0, 3, 7, 10])
