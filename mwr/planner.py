@@ -1,17 +1,18 @@
 """The exact planner: the nonholonomic visibility graph and its shortest path (MATH.md §5–6).
 
 ``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges`,
-:mod:`mwr.graph.equal_angle`, :mod:`mwr.graph.jumps` and :mod:`mwr.graph.contacts` —
-vertices on the grown obstacles' boundaries with tangent headings, edges that are free
-motions (E1, E2, E3, E5, E6, E7, and E8: a drive into ∂P, a rotation in place at the
-contact, and a free piece on) or boundary arcs (E4) —
-keeps the candidates that the exact collision check of :mod:`mwr.collision` passes, and
-runs Dijkstra (networkx). The query is searched twice: first with the closed-form
-families (E5 of the form ``C S``), whose cost ``ub`` bounds the answer; then the generic
-E5 jump edges (first variation, :mod:`mwr.graph.jumps`) and the E8 contact edges
-(:mod:`mwr.graph.contacts`) are added for every obstacle
-that a path cheaper than ``ub`` can touch (cost ≥ min over p ∈ ∂P_j of |p_I − p| + |p − p_G|,
-the length of the centre's trace through p) and the search is repeated. The answer is verified again before it
+:mod:`mwr.graph.equal_angle`, :mod:`mwr.graph.jumps`, :mod:`mwr.graph.contacts` and
+:mod:`mwr.graph.touches` — vertices on the grown obstacles' boundaries with tangent
+headings, edges that are free motions (E1, E2, E3, E5, E6, E7; E8: a drive into ∂P, a
+rotation in place at the contact, and a free piece on; E9: a start word and a goal
+word meeting at a touch of ∂P) or boundary arcs (E4) — keeps the candidates that the
+exact collision check of :mod:`mwr.collision` passes, and runs Dijkstra (networkx).
+The query is searched three times: first with the closed-form families (E5 of the
+form ``C S``), whose cost ``ub`` bounds the answer; then with the generic E5 jump edges
+(first variation, :mod:`mwr.graph.jumps`) and the E8 contact edges added for every
+obstacle that a path cheaper than ``ub`` can touch (cost ≥ min over p ∈ ∂P_j of
+|p_I − p| + |p − p_G|, the length of the centre's trace through p); last with the E9
+touches that beat the second answer. The answer is verified again before it
 is returned: collision-free (primitive segments by the exact check; boundary arcs are
 free by construction, since a point of ∂P_j is at distance r from O_j and, the grown
 obstacles being disjoint, farther than r from every other O_i), the end equal to the
@@ -21,12 +22,15 @@ Completeness: every path of the graph is feasible, so the answer is an upper bou
 the optimum; it is the optimum when the graph holds the optimal path's edges. Known
 gaps: a departure/arrival or an E3 root that the grids do not bracket (stated in
 :mod:`mwr.graph.jumps` and :mod:`mwr.graph.equal_angle`), E3 with more than two arches,
-and arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps). The
-test suite checks Lemmas 2–4 at every tangent jump point and that every free piece is
-an extremal, and compares with the brute-force reference planner and the OCP. The
+arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps), and
+paths through two touches whose middle piece is not part of one of the two words (an
+E9 touch fixed by a second contact keeps the goal word; on ``random_scene(1167, 8)``
+the OCP seeded from the plan finds a path 2.9e-5 cheaper, the same at N = 400 and 800).
+The test suite checks Lemmas 2–4 at every tangent jump point and that every free piece
+is an extremal, and compares with the brute-force reference planner and the OCP. The
 seed's Lemma 6 (a loose piece makes the whole path loose) assumes a continuous costate;
-plans that rotate in place at a contact (E8) or leave a boundary arc by a loose piece
-break it, and the OCP agrees with them.
+plans that rotate in place at a contact (E8), touch an obstacle inside a segment (E9)
+or leave a boundary arc by a loose piece break it, and the OCP agrees with them.
 """
 
 from __future__ import annotations
