@@ -30,7 +30,8 @@ The test suite checks Lemmas 2–4 at every tangent jump point and that every fr
 is an extremal, and compares with the brute-force reference planner and the OCP. The
 seed's Lemma 6 (a loose piece makes the whole path loose) assumes a continuous costate;
 plans that rotate in place at a contact (E8), touch an obstacle inside a segment (E9)
-or leave a boundary arc by a loose piece break it, and the OCP agrees with them.
+or leave a boundary arc by a loose piece break it; the OCP agrees with the E8 and
+loose-departure plans (for E9 see the gap above: it is cheaper still).
 """
 
 from __future__ import annotations
