@@ -260,7 +260,10 @@ def reversal_groups(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: flo
 
 
 def reversal_rows(groups, gi, pi) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Collision rows of placements ``pi[m]`` of ``groups[gi[m]]``: (starts (N, 3), kinds, amounts, owner m).
+    """Collision rows of placements ``pi[m]`` of ``groups[gi[m]]``: (starts (N, 3), kinds, amounts, owners).
+
+    ``owners[:, 0]`` is the placement m a row belongs to, ``owners[:, 1]`` a second one or −1:
+    the first straight S_{d1} is the same row for both arch sides, so it is listed once.
 
     The starts are bitwise those of the placements' Paths: a straight along heading θ0
     ends at x0 + d·cos θ0, and each arch swing adds an offset that depends on the
@@ -269,7 +272,7 @@ def reversal_rows(groups, gi, pi) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     """
     gi, pi = np.asarray(gi, dtype=int), np.asarray(pi, dtype=int)
     if not len(gi):
-        return np.zeros((0, 3)), np.zeros(0, dtype="U1"), np.zeros(0), np.zeros(0, dtype=int)
+        return np.zeros((0, 3)), np.zeros(0, dtype="U1"), np.zeros(0), np.zeros((0, 2), dtype=int)
     nf = len(groups[0].fractions)
     if any(len(g.fractions) != nf for g in groups):
         raise ValueError("reversal_rows: all groups must have the same number of fractions")
@@ -299,7 +302,14 @@ def reversal_rows(groups, gi, pi) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     first = np.where(side == 0, "L", "R")
     second = np.where(side == 0, "R", "L")
     owner = np.arange(len(gi))
-    blocks = [(moved, np.column_stack([x0, y0, th0]), np.full(len(gi), "S"), d1),
+    # the first straight does not depend on the arch side: one row for both sides' placements
+    twin = np.full(len(gi), -1)
+    other = {(g, i): m for m, (g, i, sd) in enumerate(zip(gi.tolist(), pi.tolist(), side.tolist())) if sd == 1}
+    for m in np.flatnonzero(side == 0):
+        twin[m] = other.get((int(gi[m]), int(pi[m]) + nf), -1)
+    shared = np.zeros(len(gi), dtype=bool)
+    shared[twin[twin >= 0]] = True
+    blocks = [(moved & ~shared, np.column_stack([x0, y0, th0]), np.full(len(gi), "S"), d1),
               (np.ones(len(gi), bool), np.column_stack([x1, y1, th0]), first, np.full(len(gi), q)),
               (np.ones(len(gi), bool), np.column_stack([x2, y2, arch[:, 2]]), second, np.full(len(gi), -q)),
               (d3 != 0.0, np.column_stack([x3, y3, arch[:, 5]]), np.full(len(gi), "S"), d3)]
@@ -307,7 +317,8 @@ def reversal_rows(groups, gi, pi) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     kinds = np.concatenate([k[m] for m, _, k, _ in blocks]).astype("U1")
     amounts = np.concatenate([a[m] for m, _, _, a in blocks])
     owners = np.concatenate([owner[m] for m, _, _, _ in blocks])
-    return starts, kinds, amounts, owners
+    twins = np.concatenate([twin[blocks[0][0]]] + [np.full(int(np.sum(m)), -1) for m, _, _, _ in blocks[1:]])
+    return starts, kinds, amounts, np.column_stack([owners, twins])
 
 
 def first_free(groups, check) -> np.ndarray:
@@ -325,7 +336,8 @@ def first_free(groups, check) -> np.ndarray:
     pi = np.concatenate([np.arange(g.count) for g in groups])
     starts, kinds, amounts, owner = reversal_rows(groups, gi, pi)
     free = np.ones(len(gi), dtype=bool)
-    free[owner[~np.asarray(check(starts, kinds, amounts), dtype=bool)]] = False
+    bad = owner[~np.asarray(check(starts, kinds, amounts), dtype=bool)].ravel()
+    free[bad[bad >= 0]] = False
     first = np.concatenate([[0], np.cumsum([g.count for g in groups])])
     for n, (a, z) in enumerate(zip(first[:-1], first[1:])):
         hit = np.flatnonzero(free[a:z])
