@@ -23,15 +23,14 @@ the optimum; it is the optimum when the graph holds the optimal path's edges. Kn
 gaps: a departure/arrival or an E3 root that the grids do not bracket (stated in
 :mod:`mwr.graph.jumps` and :mod:`mwr.graph.equal_angle`), E3 with more than two arches,
 arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps), and
-paths through two touches whose middle piece is not part of one of the two words (an
-E9 touch fixed by a second contact keeps the goal word; on ``random_scene(1167, 8)``
-the OCP seeded from the plan finds a path 2.9e-5 cheaper, the same at N = 400 and 800).
+paths through more than two touches.
 The test suite checks Lemmas 2–4 at every tangent jump point and that every free piece
 is an extremal, and compares with the brute-force reference planner and the OCP. The
 seed's Lemma 6 (a loose piece makes the whole path loose) assumes a continuous costate;
 plans that rotate in place at a contact (E8), touch an obstacle inside a segment (E9)
-or leave a boundary arc by a loose piece break it; the OCP agrees with the E8 and
-loose-departure plans (for E9 see the gap above: it is cheaper still).
+or leave a boundary arc by a loose piece break it, and the OCP agrees with them
+(fig4 in ``tests/test_ocp_scenes.py``; a loose departure and the two touches of
+``random_scene(1167, 8)`` in ``tests/test_planner_random.py``).
 """
 
 from __future__ import annotations
@@ -53,7 +52,7 @@ from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, di
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import _grid_poses, jump_edges
-from .graph.touches import touch_edges
+from .graph.touches import split_at_touches, touch_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
 
@@ -265,7 +264,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     ub2 = _shortest_cost(graph)
     near = [(j, scene.grown(j)) for j in range(len(scene.obstacles))
             if _touch_bound(scene.grown(j), b, q0, q1) <= ub2 + 1e-9]
-    touches = touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene)) if near else []
+    touches = touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene) if near else []
     kept_9 = [_goal_last(c) for c, f in zip(touches, _free_mask(touches, scene)) if f]
     if kept_9:
         e4 += _extend(graph, kept_9, scene, b)
@@ -398,41 +397,6 @@ def _on_boundary(scene: Scene, point) -> tuple[int, float]:
     return j, float(abs(m[j]))
 
 
-def _split_at_touches(path: Path, scene: Scene, tol: float = 1e-9) -> tuple[Path, set]:
-    """The path with its primitive segments cut where they touch an obstacle inside (E9 touches).
-
-    A touch is a minimum of the clearance to one obstacle that is ≤ ``tol`` at an interior
-    point of a segment (away from its ends by more than 1e-9 of its duration); returns
-    the cut path and the indices of the junctions that are touches.
-    """
-    q = path.junctions
-    prim = [k for k, seg in enumerate(path.segments) if isinstance(seg, Segment) and seg.kind != "P"]
-    cuts: dict = {}
-    if prim:
-        starts = np.array([q[k] for k in prim])
-        kinds = [path.segments[k].kind for k in prim]
-        amounts = np.array([path.segments[k].amount for k in prim])
-        for ob in scene.obstacles:
-            res = batch_clearance(starts, kinds, amounts, path.b, [ob], scene.robot.r, contact=False)
-            for k, m, f in zip(prim, res.min_clearance, res.fraction):
-                if m <= tol and 1e-9 < f < 1 - 1e-9:
-                    cuts.setdefault(k, set()).add(float(f))
-    if not cuts:
-        return path, set()
-    segs, touch = [], set()
-    for k, seg in enumerate(path.segments):
-        if k not in cuts:
-            segs.append(seg)
-            continue
-        prev = 0.0
-        for f in sorted(cuts[k]):
-            segs.append(Segment(seg.kind, (f - prev) * seg.amount))
-            touch.add(len(segs))
-            prev = f
-        segs.append(Segment(seg.kind, (1.0 - prev) * seg.amount))
-    return Path(path.start, tuple(segs), path.b), touch
-
-
 def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     """Jump points of a planned path: every junction where a free piece meets ∂P_j.
 
@@ -448,7 +412,7 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     out: list[JumpPoint] = []
     if not scene.obstacles:
         return out
-    path, touches = _split_at_touches(path, scene)
+    path, touches = split_at_touches(path, scene.obstacles, scene.robot.r)
     q = path.junctions
     segs = path.segments
 

@@ -117,18 +117,37 @@ def test_shipped_plans_satisfy_the_jump_lemmas(name):
     check_lemmas(p)
 
 
-def test_touch_fixed_by_a_second_contact_beats_the_reference():
+@pytest.fixture(scope="module")
+def two_touches():
+    sc = random_scene(1167, 8)
+    return sc, mwr.plan(sc)
+
+
+def test_touch_fixed_by_a_second_contact_beats_the_reference(two_touches):
     """random_scene(1167, 8): the reference planner found R S R·R L S R, touching ∂P_2 inside a swing with no
     boundary travel, its position fixed where the second swing starts to cut into P_2. The E9 touch family
     (mwr.graph.touches) must reach it; its jump points are touches with an extremal on each side."""
-    sc = random_scene(1167, 8)
-    p = mwr.plan(sc)
+    sc, p = two_touches
     check_plan(sc, p)
     check_lemmas(p)
     assert p.counts["E9"][1] > 0
     assert sum(jp.kind == "touch" for jp in p.jump_points) >= 2
     ref = plan_reference(sc, resolution=8)
     assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)
+
+
+def test_two_touch_plan_is_the_limit_of_the_ocp(two_touches):
+    """The uniform OCP seeded from that plan: any cheaper OCP solution must be discretisation error, so the gap
+    shrinks as N doubles (it did not, −2.98e-5 → −2.93e-5, while the second touch kept the goal word)."""
+    ocp = pytest.importorskip("ocp")
+    sc, p = two_touches
+    gaps = []
+    for n in (400, 800):
+        res = ocp.solve_uniform(sc, p.path, N=n, time_factor=1.5)
+        assert res.success, res.status
+        assert res.cost >= p.cost - res.discretisation_bound() - 1e-9
+        gaps.append(p.cost - res.cost)
+    assert gaps[1] <= max(0.5 * gaps[0], 1e-9), gaps
 
 
 @pytest.mark.parametrize("seed", [0, 3, 7, 10])

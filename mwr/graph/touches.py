@@ -21,13 +21,18 @@ Construction, per obstacle and heading class, on the grid of :func:`jump_edges`:
 2. those whose two pieces are free (the exact collision check, batched);
 3. for the best ``max_refine`` of them, golden-section search of T on [s_i − h, s_i + h]
    to 1e-10·(1 + |∂P|); where the minimiser is not free, bisection between s_i (free)
-   and the minimiser on the exact check, 40 halvings (to below 1e-13 of the grid step).
+   and the minimiser on the exact check, 40 halvings (to below 1e-13 of the grid step);
+4. a touch fixed that way has a second contact T2 on the goal word. Keeping that word
+   is a restriction (on ``random_scene(1167, 8)`` the OCP found 2.9e-5 less, the same
+   at N = 400 and 800), so the path is relaxed into three RS pieces q0 → T1 → T2 → q1
+   with both touches free to move (:func:`_two_touches`, Nelder–Mead in (s1, s2)); there
+   the OCP's gap falls from 6.8e-7 to 1.7e-7 as N doubles, i.e. discretisation error.
 
 Approximate, stated: pairs beyond the caps are not refined, a feasible set narrower than
-the grid step can be missed, and the refined path is the best of its two-word family —
-an upper bound of the optimum (every path returned is free and exact), not a proof
-that no other path through two contacts is cheaper. The caller checks collision of the
-returned candidates again, like every other family.
+the grid step can be missed, the words of the three pieces are those at the start of
+the relaxation, and the position tolerances are those of the searches above. Every path
+returned is free and exact (an upper bound of the optimum); the caller checks collision
+of the returned candidates again, like every other family.
 """
 
 from __future__ import annotations
@@ -36,20 +41,23 @@ import math
 
 import numpy as np
 
+from ..collision import batch_clearance
+from ..path import Path, Segment
 from ..reeds_shepp import candidate_costs, candidate_path
 from .edges import Candidate, Vertex
 from .jumps import _costs_of, _golden_min, _grid_poses, boundary_configs
 
-__all__ = ["touch_edges"]
+__all__ = ["touch_edges", "split_at_touches"]
 
 
-def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, max_pairs: int = 256,
+def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=None, max_pairs: int = 256,
                 max_refine: int = 12) -> list[Candidate]:
     """E9 candidates "I" → vertex → "G" through touches on the given (j, ∂P_j) (module docstring).
 
     ``free_mask(paths)`` returns, per path, whether it is free by the exact check. Returns
     pairs of candidates (start → vertex, goal → vertex), the second read from the goal
-    like the other goal edges.
+    like the other goal edges. With ``scene``, a touch fixed by a second contact is also
+    relaxed into three pieces through both touches (:func:`_two_touches`).
     """
     q0 = np.asarray(q0, dtype=float)
     q1 = np.asarray(q1, dtype=float)
@@ -127,4 +135,122 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, max_pa
         vert = Vertex(j, round(x, 12), c)
         out.append(Candidate("I", vert, pr[0].simplified(tol=1e-12 * b), "E9"))
         out.append(Candidate("G", vert, pr[1].simplified(tol=1e-12 * b), "E9"))
+        if scene is not None and k in set(todo.tolist()):
+            out += _two_touches(q0, q1, j, g, c, x, r[5], pr, b, free_mask, scene)
     return out
+
+
+def _two_touches(q0, q1, j, g, c, x, w, pieces, b, free_mask, scene) -> list[Candidate]:
+    """Relax a touch fixed by a second contact: three RS pieces q0 → T1 → T2 → q1, both touches moved.
+
+    T1 = (γ_j(s1), τ_j(s1) [+ π]) is the touch at ``x``; T2 the second contact, found on the
+    goal piece by :func:`split_at_touches` (obstacle k, arc length s2, class c2 from the
+    heading there). With the words fixed (w to T1; u, v the cheapest candidates T1 → T2
+    and q1 → T2 at the start), Φ(s1, s2) = F_w + H_u + G_v is minimised by Nelder–Mead
+    (scipy, xatol 1e-11, fatol 1e-15; approximate to that tolerance); where the minimiser
+    is not free, the best free point on the segment from the start is kept (bisection on
+    the exact check, 40 halvings). Returned when cheaper than the two-piece touch.
+    """
+    from scipy.optimize import minimize
+
+    tail = pieces[1].reversed()
+    full = Path(pieces[0].start, pieces[0].segments + tail.segments, b)
+    cut, touch = split_at_touches(full, scene.obstacles, scene.robot.r)
+    q = cut.junctions
+    later = sorted(t for t in touch if np.hypot(*(q[t][:2] - np.asarray(pieces[0].end[:2]))) > 1e-6)
+    if not later:
+        return []
+    p2 = q[later[0]]
+    m = np.array([scene.grown(i).signed_distance(p2[:2]) for i in range(len(scene.obstacles))])
+    k = int(np.argmin(np.abs(m)))
+    gk = scene.grown(k)
+    s2, _ = gk.nearest(p2[:2])
+    s2 = float(s2)
+    c2 = 1 if math.cos(p2[2] - float(gk.heading(s2))) > 0 else -1
+
+    def cfg(bd, s, cc):
+        return boundary_configs(bd, s, cc)[0]
+
+    T1, T2 = cfg(g, x, c), cfg(gk, s2, c2)
+    u = int(np.nanargmin(candidate_costs(T1, T2, b)[0]))
+    v = int(np.nanargmin(candidate_costs(q1, T2, b)[0]))
+    one = np.array([0])
+
+    def phi(z):
+        a, e = cfg(g, z[0], c), cfg(gk, z[1], c2)
+        val = (_costs_of(one + w, q0, a[None], b) + _costs_of(one + u, a, e[None], b)
+               + _costs_of(one + v, q1, e[None], b))[0]
+        return float(val) if np.isfinite(val) else math.inf
+
+    start = np.array([x, s2])
+    base = phi(start)
+    if not math.isfinite(base):
+        return []
+    res = minimize(phi, start, method="Nelder-Mead",
+                   options={"xatol": 1e-11, "fatol": 1e-15, "maxiter": 600,
+                            "initial_simplex": start + np.array([[0.0, 0.0], [1e-3, 0.0], [0.0, 1e-3]])})
+
+    def paths(z):
+        a, e = cfg(g, z[0], c), cfg(gk, z[1], c2)
+        try:
+            return (candidate_path(w, q0, a, b), candidate_path(u, a, e, b), candidate_path(v, q1, e, b))
+        except ValueError:
+            return None
+
+    def free(z):
+        ps = paths(z)
+        return ps is not None and bool(np.all(free_mask(list(ps))))
+
+    z = res.x
+    if not free(z):
+        lo, hi = 0.0, 1.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            if free(start + mid * (res.x - start)):
+                lo = mid
+            else:
+                hi = mid
+        z = start + lo * (res.x - start)
+    if not free(z) or phi(z) >= base - 1e-12:
+        return []
+    pa, pm, pc = paths(z)
+    v1 = Vertex(j, round(float(z[0] % g.length), 12), c)
+    v2 = Vertex(k, round(float(z[1] % gk.length), 12), c2)
+    tol = 1e-12 * b
+    return [Candidate("I", v1, pa.simplified(tol=tol), "E9"), Candidate(v1, v2, pm.simplified(tol=tol), "E9"),
+            Candidate("G", v2, pc.simplified(tol=tol), "E9")]
+
+
+def split_at_touches(path: Path, obstacles, r: float, tol: float = 1e-9) -> tuple[Path, set]:
+    """The path with its primitive segments cut where they touch an obstacle inside (E9 touches).
+
+    A touch is a minimum of the clearance to one obstacle that is ≤ ``tol`` at an interior
+    point of a segment (away from its ends by more than 1e-9 of its duration); returns
+    the cut path and the indices of the junctions that are touches.
+    """
+    q = path.junctions
+    prim = [k for k, seg in enumerate(path.segments) if isinstance(seg, Segment) and seg.kind != "P"]
+    cuts: dict = {}
+    if prim:
+        starts = np.array([q[k] for k in prim])
+        kinds = [path.segments[k].kind for k in prim]
+        amounts = np.array([path.segments[k].amount for k in prim])
+        for ob in obstacles:
+            res = batch_clearance(starts, kinds, amounts, path.b, [ob], r, contact=False)
+            for k, m, f in zip(prim, res.min_clearance, res.fraction):
+                if m <= tol and 1e-9 < f < 1 - 1e-9:
+                    cuts.setdefault(k, set()).add(float(f))
+    if not cuts:
+        return path, set()
+    segs, touch = [], set()
+    for k, seg in enumerate(path.segments):
+        if k not in cuts:
+            segs.append(seg)
+            continue
+        prev = 0.0
+        for f in sorted(cuts[k]):
+            segs.append(Segment(seg.kind, (f - prev) * seg.amount))
+            touch.add(len(segs))
+            prev = f
+        segs.append(Segment(seg.kind, (1.0 - prev) * seg.amount))
+    return Path(path.start, tuple(segs), path.b), touch
