@@ -32,7 +32,8 @@ from ..reeds_shepp import free_paths
 from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "bitangent_edges",
-           "reversal_edges", "reversal_groups", "pair_edges", "all_pair_edges", "reversal_rows", "first_free", "boundary_edges", "terminal_edges", "direct_edges"]
+           "reversal_edges", "reversal_groups", "reversal_rows", "first_free", "pair_edges", "all_pair_edges",
+           "boundary_edges", "terminal_edges", "terminal_edges_many", "direct_edges"]
 
 
 @dataclass(frozen=True, order=True)
@@ -389,24 +390,36 @@ def terminal_edges(name: str, q, j: int, bj: GrownBoundary, b: float) -> list[Ca
     common tangents; a swing along the circle to the tangent point, either sense, then the
     straight along the tangent, arrives tangent to ∂P_j.
     """
+    return terminal_edges_many(name, q, [(j, bj)], b)[0]
+
+
+def terminal_edges_many(name: str, q, obstacles, b: float) -> list[list[Candidate]]:
+    """:func:`terminal_edges` for several (j, ∂P_j) at once: the tangents of both swing circles
+    and every boundary solved together, the vertices of each boundary in one call."""
     x, y, th0 = q
     n = np.array([-math.sin(th0), math.cos(th0)])
-    out = []
+    wheels = []
     for kind, pivot_side in (("L", 1.0), ("R", -1.0)):
         w = np.array([x, y]) + pivot_side * b * n
-        circle = Disc((float(w[0]), float(w[1])), b)
-        for t in common_tangents(circle, 0.0, bj.shape, bj.r):
-            tp = np.array(t.p_a)
-            ang = math.atan2(tp[1] - w[1], tp[0] - w[0])
-            th_t = ang + pivot_side * 0.5 * math.pi       # heading of the centre on the circle at tp
-            d = np.array(t.p_b) - tp
-            gear = 1.0 if d @ np.array([math.cos(th_t), math.sin(th_t)]) > 0 else -1.0
-            dth = (th_t - th0) % (2 * math.pi)
-            for delta in (dth, dth - 2 * math.pi):          # turn CCW or CW to the same point
-                amount = delta if kind == "L" else -delta
-                path = Path(q, (Segment(kind, amount), Segment("S", gear * t.length)), b).simplified(tol=0.0)
-                v, _ = vertex_at(bj, j, t.p_b, path.junctions[-1, 2])
-                out.append(Candidate(name, v, path, "E5"))
+        wheels.append((kind, pivot_side, w, Disc((float(w[0]), float(w[1])), b)))
+    tangents = common_tangents_many([(circle, 0.0, bj.shape, bj.r) for _, bj in obstacles for *_, circle in wheels])
+    out = []
+    for m, (j, bj) in enumerate(obstacles):
+        paths, points = [], []
+        for (kind, pivot_side, w, _), ts in zip(wheels, tangents[2 * m:2 * m + 2]):
+            for t in ts:
+                tp = np.array(t.p_a)
+                ang = math.atan2(tp[1] - w[1], tp[0] - w[0])
+                th_t = ang + pivot_side * 0.5 * math.pi       # heading of the centre on the circle at tp
+                d = np.array(t.p_b) - tp
+                gear = 1.0 if d @ np.array([math.cos(th_t), math.sin(th_t)]) > 0 else -1.0
+                dth = (th_t - th0) % (2 * math.pi)
+                for delta in (dth, dth - 2 * math.pi):          # turn CCW or CW to the same point
+                    amount = delta if kind == "L" else -delta
+                    paths.append(Path(q, (Segment(kind, amount), Segment("S", gear * t.length)), b).simplified(tol=0.0))
+                    points.append(t.p_b)
+        verts = vertices_at(bj, j, points, [p.junctions[-1, 2] for p in paths])
+        out.append([Candidate(name, v, path, "E5") for (v, _), path in zip(verts, paths)])
     return out
 
 
