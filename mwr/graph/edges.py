@@ -14,6 +14,12 @@ swing circle and ∂P_j; swings of both senses) here and every other arrival sha
 :mod:`mwr.graph.jumps` (first variation over all 44 RS candidates), E6 every RS word
 start→goal, E7 loose members with leads 0, |Δθ|/2. E3, the equal-angle swing edges
 between two boundaries, is in :mod:`mwr.graph.equal_angle`.
+
+For a whole scene, :func:`all_pair_edges` solves the common tangents of all pairs together
+and computes each boundary's vertices in one array call; an E2 edge is a
+:class:`ReversalGroup` whose placements are collision-checked from closed-form rows
+(:func:`reversal_rows`, bitwise the placements' Path junctions) and turned into a Path only
+for the first free one (:func:`first_free`).
 """
 
 from __future__ import annotations

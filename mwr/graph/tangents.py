@@ -8,9 +8,9 @@ with the set on its negative side when c = h_A(φ) + ρA. Hence, for disjoint co
 
 each a scalar equation in φ with exactly two roots when the grown sets are disjoint.
 The roots are bracketed on a grid of 720 normal angles and refined (the brackets of many
-pairs together) by Illinois false position, bisecting whenever interpolation fails to
-halve the bracket, until the bracket is narrower than 1e-15·(1 + |φ|) rad (Brent's stopping
-rule) or f = 0 exactly; the touch points are the support points of the grown sets. Where a set
+pairs together) by Illinois false position, each step kept at least half the tolerance
+inside the bracket, until the bracket is narrower than 1e-15·(1 + |φ|) rad (Brent's
+stopping rule, as scipy's brentq with xtol = rtol = 1e-15) or f = 0 exactly; the touch points are the support points of the grown sets. Where a set
 touches the line along an edge (a polygon flat), the touch point is the end of that
 edge nearest the other set.
 """
