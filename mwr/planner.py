@@ -162,7 +162,7 @@ def build_graph(scene: Scene) -> SceneGraph:
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
-    from .graph.edges import all_pair_edges, first_free   # E1/E2 of all pairs at once
+    from .graph.edges import all_pair_edges, scene_free   # E1/E2 of all pairs at once; one collision batch
     t0 = time.perf_counter()
     b = scene.robot.b
     n = len(scene.obstacles)
@@ -172,12 +172,13 @@ def build_graph(scene: Scene) -> SceneGraph:
         for k in range(j + 1, n):
             e3 += equal_angle_edges(j, scene.grown(j), k, scene.grown(k), b)
     t1 = time.perf_counter()
-    keep = [c for c, ok in zip(e1, _free_mask(e1, scene)) if ok]
-    keep += [c for c, ok in zip(e3, _free_mask(e3, scene)) if ok]
-    # E2: the first free placement of each reversal edge; rows from closed-form junctions, a Path only for it
+
     def check(starts, kinds, amounts):
         return batch_clearance(starts, kinds, amounts, b, scene.obstacles, scene.robot.r, contact=False).free
-    chosen = first_free(e2_groups, check)
+    # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
+    free1, free3, chosen = scene_free(e1, e3, e2_groups, check)
+    keep = [c for c, ok in zip(e1, free1) if ok]
+    keep += [c for c, ok in zip(e3, free3) if ok]
     keep += [g.candidate(int(i)) for g, i in zip(e2_groups, chosen) if i >= 0]
     e2_kept = int(np.sum(chosen >= 0))
     t2 = time.perf_counter()

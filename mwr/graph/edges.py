@@ -38,7 +38,7 @@ from ..reeds_shepp import free_paths
 from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "bitangent_edges",
-           "reversal_edges", "reversal_groups", "reversal_rows", "first_free", "pair_edges", "all_pair_edges",
+           "reversal_edges", "reversal_groups", "reversal_rows", "candidate_rows", "scene_free", "first_free", "pair_edges", "all_pair_edges",
            "boundary_edges", "terminal_edges", "terminal_edges_many", "direct_edges"]
 
 
@@ -328,29 +328,60 @@ def reversal_rows(groups, gi, pi) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
     return starts, kinds, amounts, np.column_stack([owners, twins])
 
 
-def first_free(groups, check) -> np.ndarray:
-    """Index of the first free placement of each group (−1: none).
+def candidate_rows(candidates) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Collision rows (start, kind, amount) of the candidates' primitive segments, and their owner index."""
+    starts, kinds, amounts, owner = [], [], [], []
+    for i, c in enumerate(candidates):
+        q = c.path.junctions
+        for k, seg in enumerate(c.path.segments):
+            if isinstance(seg, Segment):
+                starts.append(q[k])
+                kinds.append(seg.kind)
+                amounts.append(seg.amount)
+                owner.append(i)
+    return (np.array(starts, dtype=float).reshape(-1, 3), np.array(kinds, dtype="U1"),
+            np.array(amounts, dtype=float), np.array(owner, dtype=int))
 
-    ``check(starts, kinds, amounts)`` returns the free mask of collision rows; every
-    placement of every group goes into one call. (Checking the first placements first and
-    the rest only for the groups they leave undecided saves rows but not time here: about
-    half of the groups have no free placement at all, and each call has a fixed cost.)
+
+def scene_free(e1, e3, groups, check) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Free masks of the E1 and E3 candidates and the first free placement of each E2 group (−1: none).
+
+    ``check(starts, kinds, amounts)`` returns the free mask of collision rows; all rows go
+    into one call (a batched check has a fixed cost per call). A candidate is free when all
+    its primitive segments are; a group's placements are tried in order.
     """
+    s1, k1, a1, o1 = candidate_rows(e1)
+    s3, k3, a3, o3 = candidate_rows(e3)
+    counts = [g.count for g in groups]
+    gi = np.repeat(np.arange(len(groups)), counts)
+    pi = np.concatenate([np.arange(c) for c in counts]) if groups else np.zeros(0, dtype=int)
+    s2, k2, a2, o2 = reversal_rows(groups, gi, pi)
+    n1, n3 = len(s1), len(s3)
+    free1, free3, free2 = (np.ones(m, dtype=bool) for m in (len(e1), len(e3), len(gi)))
+    if n1 + n3 + len(s2):
+        ok = np.asarray(check(np.concatenate([s1, s3, s2]), np.concatenate([k1, k3, k2]),
+                              np.concatenate([a1, a3, a2])), dtype=bool)
+        free1[o1[~ok[:n1]]] = False
+        free3[o3[~ok[n1:n1 + n3]]] = False
+        bad = o2[~ok[n1 + n3:]].ravel()
+        free2[bad[bad >= 0]] = False
     chosen = np.full(len(groups), -1)
-    if not groups:
-        return chosen
-    gi = np.repeat(np.arange(len(groups)), [g.count for g in groups])
-    pi = np.concatenate([np.arange(g.count) for g in groups])
-    starts, kinds, amounts, owner = reversal_rows(groups, gi, pi)
-    free = np.ones(len(gi), dtype=bool)
-    bad = owner[~np.asarray(check(starts, kinds, amounts), dtype=bool)].ravel()
-    free[bad[bad >= 0]] = False
-    first = np.concatenate([[0], np.cumsum([g.count for g in groups])])
+    first = np.concatenate([[0], np.cumsum(counts)]).astype(int)
     for n, (a, z) in enumerate(zip(first[:-1], first[1:])):
-        hit = np.flatnonzero(free[a:z])
+        hit = np.flatnonzero(free2[a:z])
         if len(hit):
             chosen[n] = hit[0]
-    return chosen
+    return free1, free3, chosen
+
+
+def first_free(groups, check) -> np.ndarray:
+    """Index of the first free placement of each group (−1: none), every placement in one ``check`` call.
+
+    (Checking the first placements first and the rest only for the groups they leave
+    undecided saves rows but not time: about half of the groups have no free placement at
+    all, and each call has a fixed cost.)
+    """
+    return scene_free([], [], groups, check)[2]
 
 
 def reversal_edges(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float,
