@@ -10,8 +10,8 @@ exact collision check of :mod:`mwr.collision` passes, and runs Dijkstra (network
 The query is searched three times: first with the closed-form families (E5 of the
 form ``C S``), whose cost ``ub`` bounds the answer; then with the generic E5 jump edges
 (first variation, :mod:`mwr.graph.jumps`) and the E8 contact edges added for every
-obstacle that a path cheaper than ``ub`` can touch (cost ≥ min over p ∈ ∂P_j of
-|p_I − p| + |p − p_G|, the length of the centre's trace through p); last with the E9
+obstacle that a path cheaper than ``ub`` can touch (cost ≥ the shortest curve from p_I
+to p_G through ∂P_j around P_j, :mod:`mwr.graph.geodesic`); last with the E9
 touches that beat the second answer. The answer is verified again before it
 is returned: collision-free (primitive segments by the exact check; boundary arcs are
 free by construction, since a point of ∂P_j is at distance r from O_j and, the grown
@@ -52,6 +52,7 @@ from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, di
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import _grid_poses, jump_edges
+from .graph.geodesic import geodesic_to_boundary
 from .graph.touches import split_at_touches, touch_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene
@@ -316,12 +317,14 @@ def _touch_bound(g, b: float, q0, q1) -> float:
     """A lower bound of the cost of any path from q0 to q1 whose centre touches ∂P.
 
     The cost is at least the length of the centre's trace (cost rate max(|v|, b|ω|) ≥ |v|),
-    so at least min over p ∈ ∂P of |p0 − p| + |p − p1|. That function of the arc length is
-    2-Lipschitz, so its minimum over the jump grid (spacing h) minus h bounds it below.
+    which avoids the interior of P: at least min over γ(s) ∈ ∂P of the shortest distances
+    around P from p0 and from p1 (:func:`~mwr.graph.geodesic.geodesic_to_boundary`). That
+    function of the arc length is 2-Lipschitz, so its minimum over the jump grid
+    (spacing h) minus h bounds it below.
     """
     s, pose = _grid_poses(g, b)
     h = g.length / len(s)
-    d = np.hypot(pose[:, 0] - q0[0], pose[:, 1] - q0[1]) + np.hypot(pose[:, 0] - q1[0], pose[:, 1] - q1[1])
+    d = geodesic_to_boundary(g, q0, s, pose) + geodesic_to_boundary(g, q1, s, pose)
     return float(d.min()) - h
 
 

@@ -36,6 +36,7 @@ import numpy as np
 from ..geometry.boundary import GrownBoundary
 from ..reeds_shepp import CANDIDATES, _NumpyOps, _evaluate, candidate_costs, candidate_path, to_local
 from .edges import Candidate, Vertex
+from .geodesic import geodesic_to_boundary
 
 __all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges"]
 
@@ -192,9 +193,10 @@ def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, ot
     path running from q to the boundary vertex; collision is checked by the caller.
     With ``other`` (the position of the other terminal) and ``bound`` (the cost of a
     known path), minima that cannot lie on a cheaper path are skipped: a path through
-    the jump point costs at least F_w(s) + |γ(s) − other| (the rest is at least as long
-    as its centre's straight distance), and F_w at the minimum is within one grid step
-    h (the slope bound of g) of its grid value. One task of :func:`jump_edges`.
+    the jump point costs at least F_w(s) + the length of the shortest curve from γ(s) to
+    ``other`` around P_j (:func:`~mwr.graph.geodesic.geodesic_to_boundary`; the rest of the
+    path is at least as long as its centre's trace), and F_w at the minimum is within one
+    grid step h (the slope bound of g) of its grid value. One task of :func:`jump_edges`.
     """
     return jump_edges([(name, q, j, bj, other)], b, bound=bound)
 
@@ -215,7 +217,7 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf) -> list[Candidate]:
     for t, (name, q, j, bj, other) in enumerate(tasks):
         s, pose = _grid_poses(bj, b)
         n, h = len(s), bj.length / len(s)
-        rest = np.zeros(n) if other is None else np.hypot(*(pose[:, :2] - np.asarray(other, dtype=float)[:2]).T)
+        rest = np.zeros(n) if other is None else geodesic_to_boundary(bj, other, s, pose)
         qa = np.asarray(q, dtype=float)
         for c in (1, -1):
             cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])

@@ -21,12 +21,13 @@ Construction, per obstacle and heading class, on the grid of :func:`jump_edges`:
 2. those whose two pieces are free (the exact collision check, batched);
 3. for the best ``max_refine`` of them, golden-section search of T on [s_i − h, s_i + h]
    to 1e-10·(1 + |∂P|); where the minimiser is not free, bisection between s_i (free)
-   and the minimiser on the exact check, 40 halvings (to below 1e-13 of the grid step);
+   and the minimiser on the exact check, 32 halvings (to 3e-10 of the grid step);
 4. a touch fixed that way has a second contact T2 on the goal word. Keeping that word
    is a restriction (on ``random_scene(1167, 8)`` the OCP found 2.9e-5 less, the same
-   at N = 400 and 800), so the path is relaxed into three RS pieces q0 → T1 → T2 → q1
-   with both touches free to move (:func:`_two_touches`, Nelder–Mead in (s1, s2)); there
-   the OCP's gap falls from 6.8e-7 to 1.7e-7 as N doubles, i.e. discretisation error.
+   at N = 400 and 800), so the cheapest such touch is relaxed into three RS pieces
+   q0 → T1 → T2 → q1 with both touches free to move (:func:`_two_touches`, Nelder–Mead in
+   (s1, s2)); there the OCP's gap falls from 6.8e-7 to 1.7e-7 as N doubles, i.e.
+   discretisation error.
 
 Approximate, stated: pairs beyond the caps are not refined, a feasible set narrower than
 the grid step can be missed, the words of the three pieces are those at the start of
@@ -45,12 +46,14 @@ from ..collision import batch_clearance
 from ..path import Path, Segment
 from ..reeds_shepp import candidate_costs, candidate_path
 from .edges import Candidate, Vertex
-from .jumps import _costs_of, _golden_min, _grid_poses, boundary_configs
+from ..reeds_shepp import CANDIDATES
+from .geodesic import geodesic_to_boundary
+from .jumps import _amounts_of, _costs_of, _golden_min, _grid_poses, boundary_configs
 
 __all__ = ["touch_edges", "split_at_touches"]
 
 
-def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=None, max_pairs: int = 256,
+def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=None, max_pairs: int = 64,
                 max_refine: int = 12) -> list[Candidate]:
     """E9 candidates "I" → vertex → "G" through touches on the given (j, ∂P_j) (module docstring).
 
@@ -61,21 +64,32 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     """
     q0 = np.asarray(q0, dtype=float)
     q1 = np.asarray(q1, dtype=float)
-    rows = []                                   # (cost, j, ∂P_j, c, s_i, w, v, h)
+    rows = []                                   # (cost, j, ∂P_j, c, s_i, w, v, h, i)
+    grid_cfg = {}
     for j, g in boundaries:
         s, pose = _grid_poses(g, b)
         h = g.length / len(s)
         for c in (1, -1):
             cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])
+            grid_cfg[j, c] = cfg
             A = candidate_costs(q0, cfg, b)
             B = candidate_costs(q1, cfg, b)
             A[~np.isfinite(A)] = np.inf
             B[~np.isfinite(B)] = np.inf
-            cheap = (A.min(axis=1) + B.min(axis=1)) <= bound - 1e-9
+            if c == 1:
+                geo = geodesic_to_boundary(g, q0, s, pose) + geodesic_to_boundary(g, q1, s, pose)
+            cheap = ((A.min(axis=1) + B.min(axis=1)) <= bound - 1e-9) & (geo <= bound - 1e-9)
+            if not np.any(cheap):
+                continue
+            a_min, b_min = A.min(axis=1), B.min(axis=1)
+            A[~_outside(q0, cfg, c, b, A + b_min[:, None] <= bound - 1e-9)] = np.inf
+            B[~_outside(q1, cfg, c, b, B + a_min[:, None] <= bound - 1e-9)] = np.inf
+            cheap &= (A.min(axis=1) + B.min(axis=1)) <= bound - 1e-9
             for i in np.nonzero(cheap)[0]:
                 tot = A[i][:, None] + B[i][None, :]
                 w, v = np.nonzero(tot <= bound - 1e-9)
-                rows += [(float(tot[wk, vk]), j, g, c, float(s[i]), int(wk), int(vk), h) for wk, vk in zip(w, v)]
+                rows += [(float(tot[wk, vk]), j, g, c, float(s[i]), int(wk), int(vk), h, int(i))
+                         for wk, vk in zip(w, v)]
     if not rows:
         return []
     rows.sort(key=lambda r: r[0])
@@ -84,7 +98,7 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     def pieces(x, subset):
         """The two paths of each row of ``subset`` through the touch at arc length x[k] (None: no such word)."""
         out = []
-        for xk, (_, j, g, c, _, w, v, _) in zip(x, subset):
+        for xk, (_, j, g, c, _, w, v, _, _) in zip(x, subset):
             cfg = tuple(float(t) for t in boundary_configs(g, xk, c)[0])
             try:
                 out.append((candidate_path(w, q0, cfg, b), candidate_path(v, q1, cfg, b)))
@@ -98,8 +112,22 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
         ok = iter(free_mask(flat)) if flat else iter(())
         return np.array([pr is not None and bool(next(ok)) & bool(next(ok)) for pr in pairs], dtype=bool)
 
-    grid_s = np.array([r[4] for r in rows])
-    free = feasible(grid_s, rows)
+    # the grid pairs share their pieces: check each distinct piece once
+    keys = {}
+    for _, j, _, c, _, w, v, _, i in rows:
+        keys.setdefault((0, j, c, i, w), None)
+        keys.setdefault((1, j, c, i, v), None)
+    paths, order = [], []
+    for key in keys:
+        end, j, c, i, word = key
+        try:
+            paths.append(candidate_path(word, q0 if end == 0 else q1, tuple(grid_cfg[j, c][i]), b))
+            order.append(key)
+        except ValueError:
+            keys[key] = False
+    for key, ok in zip(order, free_mask(paths) if paths else []):
+        keys[key] = bool(ok)
+    free = [keys[(0, j, c, i, w)] and keys[(1, j, c, i, v)] for _, j, _, c, _, w, v, _, i in rows]
     good = [r for r, f in zip(rows, free) if f][:max_refine]
     if not good:
         return []
@@ -119,15 +147,17 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     xs = np.where(ok_u, xu, s0)
     lo, hi = s0.copy(), xu.copy()
     todo = np.nonzero(~ok_u)[0]
-    for _ in range(40 if todo.size else 0):
+    for _ in range(32 if todo.size else 0):
         mid = 0.5 * (lo[todo] + hi[todo])
         f = feasible(mid, [good[k] for k in todo])
         lo[todo] = np.where(f, mid, lo[todo])
         hi[todo] = np.where(f, hi[todo], mid)
     xs[todo] = lo[todo]
     out = []
+    bounded = set(todo.tolist())
+    relaxed = False                       # the cheapest bounded touch that relaxes is kept (order: by grid cost)
     for k, r in enumerate(good):
-        _, j, g, c, _, _, _, _ = r
+        _, j, g, c, _, _, _, _, _ = r
         x = float(xs[k] % g.length)
         pr = pieces([x], [r])[0]
         if pr is None:
@@ -135,8 +165,34 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
         vert = Vertex(j, round(x, 12), c)
         out.append(Candidate("I", vert, pr[0].simplified(tol=1e-12 * b), "E9"))
         out.append(Candidate("G", vert, pr[1].simplified(tol=1e-12 * b), "E9"))
-        if scene is not None and k in set(todo.tolist()):
-            out += _two_touches(q0, q1, j, g, c, x, r[5], pr, b, free_mask, scene)
+        if scene is not None and k in bounded and not relaxed:
+            more = _two_touches(q0, q1, j, g, c, x, r[5], pr, b, free_mask, scene)
+            relaxed = bool(more)
+            out += more
+    return out
+
+
+def _outside(q, cfg: np.ndarray, c: int, b: float, pairs: np.ndarray) -> np.ndarray:
+    """(n, 44) mask: on the (grid row, word) ``pairs``, whether the word from q arrives at the grid
+    configuration from outside ∂P (False elsewhere).
+
+    A touch with heading class c has the obstacle on the left of the motion for c = +1 and
+    on the right for c = −1. A last moving segment that swings about the wheel on the
+    obstacle's side follows a circle of radius b < r, more curved than ∂P (κ ≤ 1/r), so
+    just before the touch the centre is inside P: such words cannot touch. Straights and
+    swings about the other wheel can.
+    """
+    out = np.zeros(pairs.shape, dtype=bool)
+    i, w = np.nonzero(pairs)
+    if not i.size:
+        return out
+    amounts = _amounts_of(w, q, cfg[i], b)
+    n_seg = np.array([len(CANDIDATES[k].kinds) for k in w])
+    moving = (np.abs(amounts) > 1e-12) & (np.arange(5)[None, :] < n_seg[:, None])
+    last = np.where(moving.any(axis=1), 4 - np.argmax(moving[:, ::-1], axis=1), -1)
+    inner = "L" if c == 1 else "R"
+    kind = np.array([CANDIDATES[k].kinds[m] if m >= 0 else inner for k, m in zip(w, last)])
+    out[i, w] = kind != inner
     return out
 
 
@@ -149,7 +205,7 @@ def _two_touches(q0, q1, j, g, c, x, w, pieces, b, free_mask, scene) -> list[Can
     and q1 → T2 at the start), Φ(s1, s2) = F_w + H_u + G_v is minimised by Nelder–Mead
     (scipy, xatol 1e-11, fatol 1e-15; approximate to that tolerance); where the minimiser
     is not free, the best free point on the segment from the start is kept (bisection on
-    the exact check, 40 halvings). Returned when cheaper than the two-piece touch.
+    the exact check, 32 halvings). Returned when cheaper than the two-piece touch.
     """
     from scipy.optimize import minimize
 
@@ -204,7 +260,7 @@ def _two_touches(q0, q1, j, g, c, x, w, pieces, b, free_mask, scene) -> list[Can
     z = res.x
     if not free(z):
         lo, hi = 0.0, 1.0
-        for _ in range(40):
+        for _ in range(32):
             mid = 0.5 * (lo + hi)
             if free(start + mid * (res.x - start)):
                 lo = mid
