@@ -241,8 +241,9 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     kept_d = [c for c, f in zip(cands, ok) if f and c.family in ("E6", "E7")]
     t2 = time.perf_counter()
 
-    base = list(sg.candidates) + kept_t + kept_d
-    graph, e4 = _graph(base, scene, b)
+    graph0, e4 = _base_graph(sg, scene, b)
+    graph = graph0.copy()
+    e4 = e4 + _extend(graph, kept_t + kept_d, scene, b)
     ub = _shortest_cost(graph)
     # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
     # P_j can beat ub (its cost is at least the length of its centre's trace through ∂P_j, _touch_bound)
@@ -328,21 +329,53 @@ def _touch_bound(g, b: float, q0, q1) -> float:
     return float(d.min()) - h
 
 
-def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float) -> list[Candidate]:
-    """Add free candidates to the graph and the E4 edges of the obstacles that gained vertices.
+_BASE: dict = {}
 
-    The E4 edges already there stay: an edge between two vertices that are no longer
+
+def _base_graph(sg: SceneGraph, scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:
+    """The scene part as a graph with its E4 edges, built once per scene graph (queries copy it)."""
+    hit = _BASE.get(id(sg))
+    if hit is not None and hit[0] is sg:
+        return hit[1], hit[2]
+    graph, e4 = _graph(list(sg.candidates), scene, b)
+    if len(_BASE) > 32:
+        _BASE.clear()
+    _BASE[id(sg)] = (sg, graph, e4)
+    return graph, e4
+
+
+def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float) -> list[Candidate]:
+    """Add free candidates to the graph, and E4 edges from each new vertex to its neighbours on ∂P.
+
+    Each new vertex is joined to the previous and the next vertex of its obstacle and
+    heading class (counter-clockwise, as in :func:`~mwr.graph.edges.boundary_edges`). The
+    E4 edges already there stay: an edge between two vertices that are no longer
     consecutive is still a motion along ∂P (through the new vertex), of the same cost as
-    the chain of the new edges.
+    the chain of the new edges, so the shortest paths are those of the full E4 set.
     """
     before = {v for v in graph.nodes if isinstance(v, Vertex)}
     for c in candidates:
         _add(graph, c)
-    vertices = [v for v in graph.nodes if isinstance(v, Vertex)]
-    changed = {v.obstacle for v in vertices if v not in before}
+    groups: dict = {}
+    for v in graph.nodes:
+        if isinstance(v, Vertex):
+            groups.setdefault((v.obstacle, v.c), []).append(v)
     e4 = []
-    for j in sorted(changed):
-        e4 += boundary_edges(j, scene.grown(j), [v for v in vertices if v.obstacle == j], b)
+    for (j, c), vs in groups.items():
+        if len(vs) < 2 or all(v in before for v in vs):
+            continue
+        vs.sort(key=lambda v: v.s)
+        bj = scene.grown(j)
+        pairs = set()
+        for i, v in enumerate(vs):
+            if v not in before:
+                pairs.add((vs[i - 1], v))
+                pairs.add((v, vs[(i + 1) % len(vs)]))
+        for a, z in sorted(pairs):
+            pose = bj.pose(a.s)
+            th = float(pose[2]) + (0.0 if c == 1 else math.pi)
+            seg = BoundarySegment(bj, a.s, (z.s - a.s) % bj.length, c, obstacle=j)
+            e4.append(Candidate(a, z, Path((float(pose[0]), float(pose[1]), th), (seg,), b), "E4"))
     for c in e4:
         _add(graph, c)
     return e4
