@@ -8,7 +8,7 @@ matplotlib backend; a headless caller (the ``mwr`` command) selects ``"Agg"`` it
 Colours follow the primitive kind of MATH.md §1 (``S`` straight, ``P`` rotation in
 place, ``L``/``R`` swing about the left/right wheel, ``B`` motion along an obstacle
 boundary); backward gear is dashed. Graph edges are coloured by edge family
-(``E1`` … ``E7`` of MATH.md §6; a family not listed in :data:`FAMILY_COLORS` gets a
+(``E1`` … ``E7`` of MATH.md §6, ``E8`` contacts and ``E9`` touches; a family not listed in :data:`FAMILY_COLORS` gets a
 colour of its own).
 
 Layers: :func:`draw_scene` (physical obstacles O_i and grown boundaries ∂P_i),
@@ -41,13 +41,14 @@ KIND_NAMES: dict[str, str] = {"S": "S straight", "P": "P rotation in place",
                               "B": "B along an obstacle boundary"}
 #: Default colour per graph edge family (MATH.md §6).
 FAMILY_COLORS: dict[str, str] = {"E1": "#1f77b4", "E2": "#17becf", "E3": "#e377c2", "E4": "#8c564b",
-                                 "E5": "#2ca02c", "E6": "#ff7f0e", "E7": "#9467bd"}
+                                 "E5": "#2ca02c", "E6": "#ff7f0e", "E7": "#9467bd", "E8": "#d62728",
+                                 "E9": "#bcbd22"}
 #: Legend text per graph edge family.
 FAMILY_NAMES: dict[str, str] = {"E1": "E1 bitangent", "E2": "E2 bitangent with reversal",
                                 "E3": "E3 equal-angle swings", "E4": "E4 along a boundary",
                                 "E5": "E5 start/goal to boundary", "E6": "E6 direct (RS word)",
-                                "E7": "E7 loose"}
-_EXTRA_FAMILY_COLORS = ("#bcbd22", "#7f7f7f", "#d62728", "#393b79", "#637939", "#8c6d31")
+                                "E7": "E7 loose", "E8": "E8 contact and rotation", "E9": "E9 touch"}
+_EXTRA_FAMILY_COLORS = ("#7f7f7f", "#393b79", "#637939", "#8c6d31", "#843c39", "#7b4173")
 
 _START_COLOR = "0.1"
 _GOAL_COLOR = "#d62728"
