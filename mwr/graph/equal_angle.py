@@ -101,7 +101,7 @@ def equal_angle_roots_all(bj: GrownBoundary, bk: GrownBoundary, b: float, ns=(1,
     out = {n: [] for n in ns}
     if not ns:
         return out
-    reach = 2 * max(ns) * b + 2 * (hj + hk)
+    reach = (2 * max(ns) * b + 2 * (hj + hk)) * (1 + 1e-9) + 1e-9    # a margin: the filter only drops far pairs
     pj, pk = aj[:, :2], ak[:, :2]
     lo, hi = pk.min(axis=0) - reach, pk.max(axis=0) + reach      # only grid points within reach of the other set
     rows = np.flatnonzero(np.all((pj >= lo) & (pj <= hi), axis=1))
