@@ -47,8 +47,7 @@ from .boundary_motion import BoundarySegment
 from .collision import FREE_TOL, batch_clearance
 from .errors import MwrError
 from .extremal import Extremal, extremal
-from .graph.edges import (Candidate, Vertex, bitangent_edges, boundary_edges, direct_edges, reversal_edges,
-                          terminal_edges)
+from .graph.edges import Candidate, Vertex, boundary_edges, direct_edges, terminal_edges_many
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import _grid_poses, jump_edges
@@ -232,8 +231,8 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
 
     terminals = []
     for name, q in (("I", q0), ("G", q1)):
-        for j in range(len(scene.obstacles)):
-            terminals += terminal_edges(name, q, j, scene.grown(j), b)
+        for group in terminal_edges_many(name, q, [(j, scene.grown(j)) for j in range(len(scene.obstacles))], b):
+            terminals += group
     direct = direct_edges(q0, q1, b)
     cands = terminals + direct
     ok = _free_mask(cands, scene)
