@@ -248,28 +248,31 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     # P_j can beat ub (its cost is at least the length of its centre's trace through ∂P_j, _touch_bound)
     contacts, tasks = [], []
     skipped = 0
+    touch_lb = [_touch_bound(scene.grown(j), b, q0, q1) for j in range(len(scene.obstacles))]
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
-        if _touch_bound(g, b, q0, q1) > ub + 1e-9:
+        if touch_lb[j] > ub + 1e-9:
             skipped += 1
             continue
         for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
             tasks.append((name, q, j, g, other))
             contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
                                       boundaries=[(k, scene.grown(k)) for k in range(len(scene.obstacles))])
-    jumps = jump_edges(tasks, b, bound=ub + 1e-9) + contacts
+    grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
+    jumps = jump_edges(tasks, b, bound=ub + 1e-9, cache=grid) + contacts
     ok_j = _free_mask(jumps, scene)
     kept_j = [_goal_last(c) for c, f in zip(jumps, ok_j) if f]
     if kept_j:
         e4 += _extend(graph, kept_j, scene, b)
     # E9 touches (mwr.graph.touches) against the second search's cost
-    ub2 = _shortest_cost(graph)
-    near = [(j, scene.grown(j)) for j in range(len(scene.obstacles))
-            if _touch_bound(scene.grown(j), b, q0, q1) <= ub2 + 1e-9]
-    touches = touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene) if near else []
+    ub2, nodes = _shortest(graph)
+    near = [(j, scene.grown(j)) for j in range(len(scene.obstacles)) if touch_lb[j] <= ub2 + 1e-9]
+    touches = (touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene, cache=grid)
+               if near else [])
     kept_9 = [_goal_last(c) for c, f in zip(touches, _free_mask(touches, scene)) if f]
     if kept_9:
         e4 += _extend(graph, kept_9, scene, b)
+        ub2, nodes = _shortest(graph)
     t3 = time.perf_counter()
 
     counts = dict(sg.counts)
@@ -283,9 +286,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
         counts[fam] = (len(pool), len(kept))
     counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
     counts["obstacles_pruned"] = skipped
-    try:
-        nodes = nx.dijkstra_path(graph, "I", "G", weight="cost")
-    except nx.NetworkXNoPath:
+    if nodes is None:
         return Plan("infeasible", math.inf, None, graph, reason="no path in the graph (no free edge chain)",
                     counts=counts)
     path = _assemble(graph, nodes, q0, b).simplified(tol=0.0)
@@ -387,6 +388,15 @@ def _goal_last(c: Candidate) -> Candidate:
     if c.v == "I":
         return Candidate("I", c.u, c.path.reversed(), c.family)
     return c
+
+
+def _shortest(graph: nx.Graph) -> tuple[float, list | None]:
+    """(cost, nodes) of the shortest I → G path (Dijkstra), (inf, None) when there is none."""
+    try:
+        cost, nodes = nx.single_source_dijkstra(graph, "I", "G", weight="cost")
+    except nx.NetworkXNoPath:
+        return math.inf, None
+    return float(cost), nodes
 
 
 def _shortest_cost(graph: nx.Graph) -> float:

@@ -25,9 +25,21 @@ def geodesic_to_boundary(g, p, s: np.ndarray, pose: np.ndarray) -> np.ndarray:
     step leaves it) to the rounding level. Where p is
     not strictly outside (no sign change of F) the Euclidean distance is returned. Any
     feasible path through γ(s_i) is at least this long; with the grid's 1-Lipschitz
-    continuity in s it bounds paths through every s.
+    continuity in s it bounds paths through every s. Kept with the boundary per (point,
+    grid): the planner asks for the same terminals several times per query.
     """
     p = np.asarray(p, dtype=float)[:2]
+    key = ("geodesic", float(p[0]), float(p[1]), id(s), len(s), float(s[0]), float(s[-1]))
+    memo = getattr(g, "_memo", None)
+    if memo is not None and key in memo:
+        return memo[key]
+    out = _geodesic(g, p, s, pose)
+    if memo is not None:
+        memo[key] = out
+    return out
+
+
+def _geodesic(g, p: np.ndarray, s: np.ndarray, pose: np.ndarray) -> np.ndarray:
     xy = pose[:, :2]
     theta = pose[:, 2] - 0.5 * math.pi
     f = (p[0] - xy[:, 0]) * np.cos(theta) + (p[1] - xy[:, 1]) * np.sin(theta)

@@ -38,7 +38,7 @@ from ..reeds_shepp import CANDIDATES, _NumpyOps, _evaluate, candidate_costs, can
 from .edges import Candidate, Vertex
 from .geodesic import geodesic_to_boundary
 
-__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges"]
+__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "grid_costs"]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -201,27 +201,52 @@ def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, ot
     return jump_edges([(name, q, j, bj, other)], b, bound=bound)
 
 
-def jump_edges(tasks, b: float, *, bound: float = math.inf) -> list[Candidate]:
+def grid_costs(pairs, b: float, cache: dict | None = None) -> list[np.ndarray]:
+    """For (q, ∂P, c) triples: the (n, 44) costs of every RS candidate from q to the jump grid's configurations.
+
+    All triples in one :func:`~mwr.reeds_shepp.candidate_costs` call; ``cache`` (a dict the
+    caller keeps for one query) returns triples computed before.
+    """
+    cache = {} if cache is None else cache
+    todo, blocks = [], []
+    for q, bj, c in pairs:
+        key = (tuple(float(v) for v in q), id(bj), c)
+        if key not in cache and key not in todo:
+            todo.append(key)
+            pose = _grid_poses(bj, b)[1]
+            blocks.append((np.asarray(q, dtype=float), pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])))
+    if todo:
+        Q = np.concatenate([np.broadcast_to(q, (len(cfg), 3)) for q, cfg in blocks])
+        C = np.concatenate([cfg for _, cfg in blocks])
+        costs = candidate_costs(Q, C, b)
+        start = 0
+        for key, (_, cfg) in zip(todo, blocks):
+            cache[key] = costs[start:start + len(cfg)]
+            start += len(cfg)
+    return [cache[(tuple(float(v) for v in q), id(bj), c)] for q, bj, c in pairs]
+
+
+def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None = None) -> list[Candidate]:
     """:func:`terminal_jump_edges` for many (name, q, j, ∂P_j, other) tasks at once.
 
     The grids, the golden-section refinement and the kink snapping run on all tasks'
     minima together (one pose evaluation per boundary and one RS formula evaluation
     per word per step), which is what makes a query fast with many obstacles.
+    ``cache`` keeps the grid costs for :func:`~mwr.graph.touches.touch_edges`.
     """
     boundaries, slot = [], {}
     for _, _, j, bj, _ in tasks:
         if id(bj) not in slot:
             slot[id(bj)] = len(boundaries)
             boundaries.append(bj)
+    costs = iter(grid_costs([(q, bj, c) for _, q, _, bj, _ in tasks for c in (1, -1)], b, cache))
     rows = []                                   # per minimum: task, boundary slot, c, sigma, base s, word, h
     for t, (name, q, j, bj, other) in enumerate(tasks):
         s, pose = _grid_poses(bj, b)
         n, h = len(s), bj.length / len(s)
         rest = np.zeros(n) if other is None else geodesic_to_boundary(bj, other, s, pose)
-        qa = np.asarray(q, dtype=float)
         for c in (1, -1):
-            cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])
-            cost = candidate_costs(qa, cfg, b)                         # (n, 44)
+            cost = next(costs)                                         # (n, 44)
             nxt = np.roll(cost, -1, axis=0)
             prv = np.roll(cost, 1, axis=0)
             feasible = cost + rest[:, None] - 2 * h <= bound

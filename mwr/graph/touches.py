@@ -48,19 +48,20 @@ from ..reeds_shepp import candidate_costs, candidate_path
 from .edges import Candidate, Vertex
 from ..reeds_shepp import CANDIDATES
 from .geodesic import geodesic_to_boundary
-from .jumps import _amounts_of, _costs_of, _golden_min, _grid_poses, boundary_configs
+from .jumps import _amounts_of, _costs_of, _golden_min, _grid_poses, boundary_configs, grid_costs
 
 __all__ = ["touch_edges", "split_at_touches"]
 
 
 def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=None, max_pairs: int = 64,
-                max_refine: int = 12) -> list[Candidate]:
+                max_refine: int = 12, cache: dict | None = None) -> list[Candidate]:
     """E9 candidates "I" → vertex → "G" through touches on the given (j, ∂P_j) (module docstring).
 
     ``free_mask(paths)`` returns, per path, whether it is free by the exact check. Returns
     pairs of candidates (start → vertex, goal → vertex), the second read from the goal
     like the other goal edges. With ``scene``, a touch fixed by a second contact is also
-    relaxed into three pieces through both touches (:func:`_two_touches`).
+    relaxed into three pieces through both touches (:func:`_two_touches`). ``cache``: the
+    grid costs of :func:`~mwr.graph.jumps.grid_costs` from the same query.
     """
     q0 = np.asarray(q0, dtype=float)
     q1 = np.asarray(q1, dtype=float)
@@ -72,8 +73,7 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
         for c in (1, -1):
             cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])
             grid_cfg[j, c] = cfg
-            A = candidate_costs(q0, cfg, b)
-            B = candidate_costs(q1, cfg, b)
+            A, B = (x.copy() for x in grid_costs([(q0, g, c), (q1, g, c)], b, cache))
             A[~np.isfinite(A)] = np.inf
             B[~np.isfinite(B)] = np.inf
             if c == 1:
@@ -291,9 +291,20 @@ def split_at_touches(path: Path, obstacles, r: float, tol: float = 1e-9) -> tupl
         starts = np.array([q[k] for k in prim])
         kinds = [path.segments[k].kind for k in prim]
         amounts = np.array([path.segments[k].amount for k in prim])
+        # only obstacles whose box, grown by r, meets a box around a segment's trace can be touched
+        # by it (a swing's trace stays within b of its pivot, which is within b of both ends)
+        lo = np.minimum(starts[:, :2], np.array([q[k + 1][:2] for k in prim])) - 2 * path.b
+        hi = np.maximum(starts[:, :2], np.array([q[k + 1][:2] for k in prim])) + 2 * path.b
         for ob in obstacles:
-            res = batch_clearance(starts, kinds, amounts, path.b, [ob], r, contact=False)
-            for k, m, f in zip(prim, res.min_clearance, res.fraction):
+            x0, y0, x1, y1 = ob.bounding_box()
+            near = ((lo[:, 0] <= x1 + r + tol) & (hi[:, 0] >= x0 - r - tol) &
+                    (lo[:, 1] <= y1 + r + tol) & (hi[:, 1] >= y0 - r - tol))
+            if not np.any(near):
+                continue
+            idx = np.nonzero(near)[0]
+            res = batch_clearance(starts[idx], [kinds[i] for i in idx], amounts[idx], path.b, [ob], r,
+                                  contact=False)
+            for k, m, f in zip((prim[i] for i in idx), res.min_clearance, res.fraction):
                 if m <= tol and 1e-9 < f < 1 - 1e-9:
                     cuts.setdefault(k, set()).add(float(f))
     if not cuts:
