@@ -681,19 +681,25 @@ class _Poly:
         return np.where(mx <= 0.0, mx, dist)
 
     # --- minimum of sd along a trace ------------------------------------------------
-    def min_line(self, p0, d):
-        p1 = p0 + d
-        sd0, sd1 = self.point_sd(p0), self.point_sd(p1)
+    def _line_outside(self, p0, d):
+        """(value, fraction): the least of the ends' distances and the vertices' distances to the segment
+        (clipped projections); exact where the segment does not meet the polygon."""
+        sd0, sd1 = self.point_sd(p0), self.point_sd(p0 + d)
         dd = d[:, 0] ** 2 + d[:, 1] ** 2
         wx = self.v[None, :, 0] - p0[:, None, 0]
         wy = self.v[None, :, 1] - p0[:, None, 1]
-        fv = np.clip((wx * d[:, None, 0] + wy * d[:, None, 1]) / dd[:, None], 0.0, 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fv = np.clip((wx * d[:, None, 0] + wy * d[:, None, 1]) / dd[:, None], 0.0, 1.0)
+        fv = np.where(np.isfinite(fv), fv, 0.0)
         dv = np.hypot(wx - fv * d[:, None, 0], wy - fv * d[:, None, 1])
         cand = np.concatenate([sd0[:, None], sd1[:, None], dv], axis=1)
         fc = np.concatenate([np.zeros((len(p0), 1)), np.ones((len(p0), 1)), fv], axis=1)
         j = np.argmin(cand, axis=1)
         rows = np.arange(len(p0))
-        val, frac = cand[rows, j], fc[rows, j]
+        return cand[rows, j], fc[rows, j]
+
+    def min_line(self, p0, d):
+        val, frac = self._line_outside(p0, d)
         # does the segment meet the polygon? (Cyrus–Beck clipping)
         a = d @ self.nrm.T
         k = p0 @ self.nrm.T - self.off
@@ -720,17 +726,20 @@ class _Poly:
             frac[inter] = fs
         return val, frac
 
-    def min_arc(self, c, b, a0, da, p0, p1):
+    def _arc_outside(self, c, b, a0, da, p0, p1):
+        """(value, fraction, k, sd0, sd1): the least distance candidate along each arc, k_i = n_i·c − off_i, and
+        the ends' signed distances.
+
+        Candidates: the ends, the radial projections of the vertices, and the arc point
+        with outward direction −n_i where its foot lies on edge i; exact where the arc
+        does not meet the polygon.
+        """
         m = len(c)
-        rows = np.arange(m)
         sd0, sd1 = self.point_sd(p0), self.point_sd(p1)
-        # vertex candidates: radial projections
         wx = self.v[None, :, 0] - c[:, None, 0]
         wy = self.v[None, :, 1] - c[:, None, 1]
-        rho = np.hypot(wx, wy)
         fb = _arc_frac(np.arctan2(wy, wx), a0[:, None], da[:, None])
-        cv = np.where(fb <= 1.0, np.abs(rho - b[:, None]), np.inf)
-        # edge candidates: the arc point with outward direction −n_i, if its foot is on edge i
+        cv = np.where(fb <= 1.0, np.abs(np.hypot(wx, wy) - b[:, None]), np.inf)
         k = c @ self.nrm.T - self.off                                   # (m, n)
         fe = _arc_frac(self.nu[None, :] + math.pi, a0[:, None], da[:, None])
         qx = c[:, None, 0] - b[:, None] * self.nrm[None, :, 0]
@@ -740,7 +749,11 @@ class _Poly:
         cand = np.concatenate([sd0[:, None], sd1[:, None], cv, ce], axis=1)
         fc = np.concatenate([np.zeros((m, 1)), np.ones((m, 1)), np.minimum(fb, 1.0), np.minimum(fe, 1.0)], axis=1)
         j = np.argmin(cand, axis=1)
-        val, frac = cand[rows, j], fc[rows, j]
+        rows = np.arange(m)
+        return cand[rows, j], fc[rows, j], k, sd0, sd1
+
+    def min_arc(self, c, b, a0, da, p0, p1):
+        val, frac, k, sd0, sd1 = self._arc_outside(c, b, a0, da, p0, p1)
         # does the arc meet the polygon? an end inside, or a crossing of an edge
         with np.errstate(invalid="ignore", divide="ignore"):
             x = -k / b[:, None]
@@ -862,19 +875,7 @@ class _Seg(_Poly):
         return np.hypot(d[:, 0] - t * self.t[0, 0], d[:, 1] - t * self.t[0, 1])
 
     def min_line(self, p0, d):
-        sd0, sd1 = self.point_sd(p0), self.point_sd(p0 + d)
-        dd = d[:, 0] ** 2 + d[:, 1] ** 2
-        wx = self.v[None, :, 0] - p0[:, None, 0]
-        wy = self.v[None, :, 1] - p0[:, None, 1]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            fv = np.clip((wx * d[:, None, 0] + wy * d[:, None, 1]) / dd[:, None], 0.0, 1.0)
-        fv = np.where(np.isfinite(fv), fv, 0.0)
-        dv = np.hypot(wx - fv * d[:, None, 0], wy - fv * d[:, None, 1])
-        cand = np.concatenate([sd0[:, None], sd1[:, None], dv], axis=1)
-        fc = np.concatenate([np.zeros((len(p0), 1)), np.ones((len(p0), 1)), fv], axis=1)
-        j = np.argmin(cand, axis=1)
-        rows = np.arange(len(p0))
-        val, frac = cand[rows, j], fc[rows, j]
+        val, frac = self._line_outside(p0, d)
         # A proper crossing: each segment's ends strictly on both sides of the other's line, every orientation
         # beyond its rounding error. Otherwise an end lies on the other line to rounding, and then either it is
         # on the other segment (a candidate above is ~0) or the segments do not cross.
@@ -896,22 +897,7 @@ class _Seg(_Poly):
 
     def min_arc(self, c, b, a0, da, p0, p1):
         m = len(c)
-        rows = np.arange(m)
-        sd0, sd1 = self.point_sd(p0), self.point_sd(p1)
-        wx = self.v[None, :, 0] - c[:, None, 0]
-        wy = self.v[None, :, 1] - c[:, None, 1]
-        fb = _arc_frac(np.arctan2(wy, wx), a0[:, None], da[:, None])
-        cv = np.where(fb <= 1.0, np.abs(np.hypot(wx, wy) - b[:, None]), np.inf)
-        k = c @ self.nrm.T - self.off                                   # (m, 2): signed distance of c to the line
-        fe = _arc_frac(self.nu[None, :] + math.pi, a0[:, None], da[:, None])
-        qx = c[:, None, 0] - b[:, None] * self.nrm[None, :, 0]
-        qy = c[:, None, 1] - b[:, None] * self.nrm[None, :, 1]
-        sp = (qx - self.a[0]) * self.t[0, 0] + (qy - self.a[1]) * self.t[0, 1]
-        ce = np.where((fe <= 1.0) & (sp >= 0.0) & (sp <= self.len[0]), np.abs(k - b[:, None]), np.inf)
-        cand = np.concatenate([sd0[:, None], sd1[:, None], cv, ce], axis=1)
-        fc = np.concatenate([np.zeros((m, 1)), np.ones((m, 1)), np.minimum(fb, 1.0), np.minimum(fe, 1.0)], axis=1)
-        j = np.argmin(cand, axis=1)
-        val, frac = cand[rows, j], fc[rows, j]
+        val, frac, k, _, _ = self._arc_outside(c, b, a0, da, p0, p1)    # k[:, 0]: signed distance of c to the line
         # crossings of the arc with the segment: c + b u(α) on the line, foot within [0, |e|]
         with np.errstate(invalid="ignore", divide="ignore"):
             x = -k[:, 0] / b
