@@ -70,14 +70,13 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     for j, g in boundaries:
         s, pose = _grid_poses(g, b)
         h = g.length / len(s)
+        geo = geodesic_to_boundary(g, q0, s, pose) + geodesic_to_boundary(g, q1, s, pose)   # a path through s_i
         for c in (1, -1):
             cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])
             grid_cfg[j, c] = cfg
             A, B = (x.copy() for x in grid_costs([(q0, g, c), (q1, g, c)], b, cache))
             A[~np.isfinite(A)] = np.inf
             B[~np.isfinite(B)] = np.inf
-            if c == 1:
-                geo = geodesic_to_boundary(g, q0, s, pose) + geodesic_to_boundary(g, q1, s, pose)
             cheap = ((A.min(axis=1) + B.min(axis=1)) <= bound - 1e-9) & (geo <= bound - 1e-9)
             if not np.any(cheap):
                 continue
