@@ -15,12 +15,13 @@ it needs only ``point(s)`` and ``heading(s)`` of the grown boundary.
 
 Approximate, stated: the minima are *bracketed* on a grid of spacing ≤ b/8 along ∂P
 (two minima of one g_σ closer than that can merge, and a minimum whose basin is
-narrower than the grid is missed) and *refined* by golden-section search to a bracket
+narrower than the grid is missed) and *refined* by Brent's method (golden section with
+parabolic steps, :func:`_brent_min`) to a bracket
 of 1e-7·(1 + |∂P|); on a smooth minimum the cost error is then ~1e-14 (quadratic in
 the position error) and the jump conditions hold to ~1e-7. A minimum on a kink of F_w
 (one of the word's segments passing through zero, e.g. the ``C S`` arrival inside the
-``C S C`` word) is then moved onto the kink by bisection on that segment's amount, to
-rounding. Minima at a discontinuity
+``C S C`` word) is then moved onto the kink by false position (Illinois) on that
+segment's amount, to rounding. Minima at a discontinuity
 of F_w (its formula's angle wrapping) are rejected. A touch point (a free piece
 through a jump point with no boundary travel) is a one-sided minimum of both g_+ and
 g_−, which the grid need not bracket; it is reached through two nearby vertices
@@ -185,6 +186,77 @@ def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
     return 0.5 * (a + z)
 
 
+def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
+    """Vectorised Brent minimisation (golden section with parabolic steps, as in ``fminbound``) in each bracket.
+
+    ``f(x, rows)`` evaluates the rows ``rows`` at the points ``x`` (NaN = +∞). A row stops
+    when its bracket is below ``tol`` (a number or one per row); rows still running are
+    the only ones evaluated, so late iterations are cheap. Returns the best point found
+    in each bracket (a local minimiser to ``tol`` where f is unimodal there).
+    """
+    gold = 0.5 * (3.0 - math.sqrt(5.0))
+    n = len(lo)
+    a, z = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    tol1 = np.broadcast_to(np.asarray(tol, dtype=float), (n,)) / 4.0
+    x = a + gold * (z - a)
+    w, v = x.copy(), x.copy()
+
+    def F(xs, rows):
+        val = np.asarray(f(xs, rows), dtype=float)
+        return np.where(np.isnan(val), np.inf, val)
+
+    fx = F(x, np.arange(n))
+    fw, fv = fx.copy(), fx.copy()
+    d, e = np.zeros(n), np.zeros(n)
+    act = np.arange(n)
+    for _ in range(200):
+        xm = 0.5 * (a[act] + z[act])
+        t1 = tol1[act]
+        t2 = 2.0 * t1
+        run = np.abs(x[act] - xm) > t2 - 0.5 * (z[act] - a[act])
+        act, xm, t1, t2 = act[run], xm[run], t1[run], t2[run]
+        if act.size == 0:
+            break
+        xa, wa, va = x[act], w[act], v[act]
+        fxa, fwa, fva = fx[act], fw[act], fv[act]
+        ea, da = e[act], d[act]
+        aa, za = a[act], z[act]
+        with np.errstate(invalid="ignore", over="ignore"):
+            r = (xa - wa) * (fxa - fva)
+            q = (xa - va) * (fxa - fwa)
+            p = (xa - va) * q - (xa - wa) * r
+            q = 2.0 * (q - r)
+        p = np.where(q > 0, -p, p)
+        q = np.abs(q)
+        finite = np.isfinite(fxa) & np.isfinite(fwa) & np.isfinite(fva) & np.isfinite(p) & np.isfinite(q)
+        para = (np.abs(ea) > t1) & finite & (np.abs(p) < np.abs(0.5 * q * ea)) & (p > q * (aa - xa)) & (p < q * (za - xa))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step_p = np.where(para, p / np.where(q > 0, q, 1.0), 0.0)
+        up = xa + step_p
+        near_end = para & (((up - aa) < t2) | ((za - up) < t2))
+        step_p = np.where(near_end, np.copysign(t1, xm - xa), step_p)
+        e_gold = np.where(xa >= xm, aa - xa, za - xa)
+        new_e = np.where(para, da, e_gold)
+        new_d = np.where(para, step_p, gold * e_gold)
+        u = np.where(np.abs(new_d) >= t1, xa + new_d, xa + np.copysign(t1, new_d))
+        fu = F(u, act)
+        better = fu <= fxa
+        # bracket
+        a[act] = np.where(better, np.where(u >= xa, xa, aa), np.where(u < xa, u, aa))
+        z[act] = np.where(better, np.where(u >= xa, za, xa), np.where(u < xa, za, u))
+        # the three best points
+        case_w = ~better & ((fu <= fwa) | (wa == xa))
+        case_v = ~better & ~case_w & ((fu <= fva) | (va == xa) | (va == wa))
+        v[act] = np.where(better, wa, np.where(case_w, wa, np.where(case_v, u, va)))
+        fv[act] = np.where(better, fwa, np.where(case_w, fwa, np.where(case_v, fu, fva)))
+        w[act] = np.where(better, xa, np.where(case_w, u, wa))
+        fw[act] = np.where(better, fxa, np.where(case_w, fu, fwa))
+        x[act] = np.where(better, u, xa)
+        fx[act] = np.where(better, fu, fxa)
+        d[act], e[act] = new_d, new_e
+    return x
+
+
 def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, other=None,
                         bound: float = math.inf) -> list[Candidate]:
     """E5 candidates from q to jump points on ∂P_j: local minima of F_w(s) ∓ s (module docstring).
@@ -229,7 +301,7 @@ def grid_costs(pairs, b: float, cache: dict | None = None) -> list[np.ndarray]:
 def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None = None) -> list[Candidate]:
     """:func:`terminal_jump_edges` for many (name, q, j, ∂P_j, other) tasks at once.
 
-    The grids, the golden-section refinement and the kink snapping run on all tasks'
+    The grids, the Brent refinement and the kink snapping run on all tasks'
     minima together (one pose evaluation per boundary and one RS formula evaluation
     per word per step), which is what makes a query fast with many obstacles.
     ``cache`` keeps the grid costs for :func:`~mwr.graph.touches.touch_edges`.
@@ -268,18 +340,23 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
         t = (lambda v: np.tile(v, reps) if v.ndim == 1 else np.tile(v, (reps, 1))) if reps > 1 else (lambda v: v)
         return _costs_of(t(w), t(q), _configs(boundaries, t(which), x, t(c)), b) - t(sigma) * (x - t(base))
 
-    star = _snap_kinks(_golden_min(g, base - h, base + h, tol), w, q, boundaries, which, c, b, h, lengths)
+    def g_rows(x, rows):
+        return _costs_of(w[rows], q[rows], _configs(boundaries, which[rows], x, c[rows]), b) - sigma[rows] * (x - base[rows])
+
+    star = _snap_kinks(_brent_min(g_rows, base - h, base + h, tol), w, q, boundaries, which, c, b, h, lengths)
     eps = 1e-7 * (1.0 + lengths)
     three = g(np.r_[star, star + eps, star - eps], reps=3).reshape(3, -1)
     g0 = three[0]
     jump = np.maximum(np.abs(three[1] - g0), np.abs(three[2] - g0))
     inside = (np.abs(star - base) < h - 2 * tol) & np.isfinite(g0) & (jump < 1e3 * eps)
     found: dict = {}
-    for k in np.nonzero(inside)[0]:
+    keep = np.nonzero(inside)[0]
+    s_end = np.mod(star[keep], lengths[keep])
+    ends = _configs(boundaries, which[keep], s_end, c[keep])
+    for k, sk, cfg in zip(keep, s_end, ends):
         name, qk, j, bj, _ = tasks[task[k]]
-        sk = float(star[k] % bj.length)
+        sk = float(sk)
         ck = int(c[k])
-        cfg = boundary_configs(bj, sk, ck)[0]
         path = candidate_path(int(w[k]), qk, cfg, b).simplified(tol=1e-12 * b)
         key = (int(task[k]), ck, round(sk * 1e6 / b), tuple((sg.kind, round(sg.amount * 1e6))
                                                            for sg in path.segments if abs(sg.amount) > 1e-9))
