@@ -47,7 +47,8 @@ from .boundary_motion import BoundarySegment
 from .collision import FREE_TOL, batch_clearance
 from .errors import MwrError
 from .extremal import Extremal, extremal
-from .graph.edges import Candidate, Vertex, boundary_edges, direct_edges, terminal_edges_many
+from .graph.edges import (Candidate, Vertex, all_pair_edges, boundary_edges, direct_edges, scene_free,
+                          terminal_edges_many)
 from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
 from .graph.jumps import _grid_poses, jump_edges
@@ -162,7 +163,6 @@ def build_graph(scene: Scene) -> SceneGraph:
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
-    from .graph.edges import all_pair_edges, scene_free   # E1/E2 of all pairs at once; one collision batch
     t0 = time.perf_counter()
     b = scene.robot.b
     n = len(scene.obstacles)
