@@ -25,7 +25,7 @@ for the first free one (:func:`first_free`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -49,6 +49,13 @@ class Vertex:
     obstacle: int
     s: float
     c: int
+    _hash: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_hash", hash((self.obstacle, self.s, self.c)))
+
+    def __hash__(self) -> int:          # kept: graph and set operations hash vertices tens of thousands of times
+        return self._hash
 
 
 @dataclass(frozen=True)
