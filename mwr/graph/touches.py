@@ -17,7 +17,9 @@ the brute-force reference planner beat the graph by 2e-3 with such a path.
 Construction, per obstacle and heading class, on the grid of :func:`jump_edges`:
 
 1. the pairs (s_i, w, v) with F_w(s_i) + G_v(s_i) ≤ ``bound`` (the cost of a known path),
-   cheapest first, at most ``max_pairs`` over all obstacles;
+   cheapest first, at most ``max_pairs`` over all obstacles — without words cheaper than the
+   shortest distance around P_j to the grid point (:mod:`mwr.graph.geodesic`: such a
+   word cuts through P_j) or swinging into P_j at the touch;
 2. those whose two pieces are free (the exact collision check, batched);
 3. for the best ``max_refine`` of them, golden-section search of T on [s_i − h, s_i + h]
    to 1e-10·(1 + |∂P|); where the minimiser is not free, bisection between s_i (free)
@@ -70,13 +72,16 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     for j, g in boundaries:
         s, pose = _grid_poses(g, b)
         h = g.length / len(s)
-        geo = geodesic_to_boundary(g, q0, s, pose) + geodesic_to_boundary(g, q1, s, pose)   # a path through s_i
+        geo0, geo1 = geodesic_to_boundary(g, q0, s, pose), geodesic_to_boundary(g, q1, s, pose)
+        geo = geo0 + geo1                                  # a lower bound of any path through s_i
         for c in (1, -1):
             cfg = pose if c == 1 else pose + np.array([0.0, 0.0, math.pi])
             grid_cfg[j, c] = cfg
             A, B = (x.copy() for x in grid_costs([(q0, g, c), (q1, g, c)], b, cache))
-            A[~np.isfinite(A)] = np.inf
-            B[~np.isfinite(B)] = np.inf
+            # a free piece costs at least its trace, which goes round P: a word cheaper than the shortest
+            # curve around P to the grid point cuts through P
+            A[~np.isfinite(A) | (A < geo0[:, None] - 1e-9)] = np.inf
+            B[~np.isfinite(B) | (B < geo1[:, None] - 1e-9)] = np.inf
             cheap = ((A.min(axis=1) + B.min(axis=1)) <= bound - 1e-9) & (geo <= bound - 1e-9)
             if not np.any(cheap):
                 continue
