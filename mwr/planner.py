@@ -47,12 +47,12 @@ from .boundary_motion import BoundarySegment
 from .collision import FREE_TOL, batch_clearance
 from .errors import MwrError
 from .extremal import Extremal, extremal
+from .graph.contacts import contact_edges
 from .graph.edges import (Candidate, Vertex, all_pair_edges, boundary_edges, direct_edges, scene_free,
                           terminal_edges_many)
-from .graph.contacts import contact_edges
 from .graph.equal_angle import equal_angle_edges
-from .graph.jumps import _grid_poses, jump_edges
 from .graph.geodesic import geodesic_to_boundary
+from .graph.jumps import _grid_poses, jump_edges
 from .graph.touches import split_at_touches, touch_edges
 from .path import Path, Segment, wrap_angle
 from .scene import Scene

@@ -43,12 +43,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import minimize
 
 from ..collision import batch_clearance
 from ..path import Path, Segment
-from ..reeds_shepp import candidate_costs, candidate_path
+from ..reeds_shepp import CANDIDATES, candidate_costs, candidate_path
 from .edges import Candidate, Vertex
-from ..reeds_shepp import CANDIDATES
 from .geodesic import geodesic_to_boundary
 from .jumps import _amounts_of, _costs_of, _golden_min, _grid_poses, boundary_configs, grid_costs
 
@@ -211,8 +211,6 @@ def _two_touches(q0, q1, j, g, c, x, w, pieces, b, free_mask, scene) -> list[Can
     is not free, the best free point on the segment from the start is kept (bisection on
     the exact check, 32 halvings). Returned when cheaper than the two-piece touch.
     """
-    from scipy.optimize import minimize
-
     tail = pieces[1].reversed()
     full = Path(pieces[0].start, pieces[0].segments + tail.segments, b)
     cut, touch = split_at_touches(full, scene.obstacles, scene.robot.r)
