@@ -138,7 +138,7 @@ def test_touch_fixed_by_a_second_contact_beats_the_reference(two_touches):
 
 def test_two_touch_plan_is_the_limit_of_the_ocp(two_touches):
     """The uniform OCP seeded from that plan: any cheaper OCP solution must be discretisation error, so the gap
-    shrinks as N doubles (it did not, −2.98e-5 → −2.93e-5, while the second touch kept the goal word)."""
+    shrinks as N doubles (it did not, −2.98e-5 → −2.93e-5 relative, while the second touch kept the goal word)."""
     ocp = pytest.importorskip("ocp")
     sc, p = two_touches
     gaps = []

@@ -25,10 +25,10 @@ Construction, per obstacle and heading class, on the grid of :func:`jump_edges`:
    to 1e-10·(1 + |∂P|); where the minimiser is not free, bisection between s_i (free)
    and the minimiser on the exact check, 32 halvings (to 3e-10 of the grid step);
 4. a touch fixed that way has a second contact T2 on the goal word. Keeping that word
-   is a restriction (on ``random_scene(1167, 8)`` the OCP found 2.9e-5 less, the same
+   is a restriction (on ``random_scene(1167, 8)`` the OCP found 2.9e-5 less (relative), the same
    at N = 400 and 800), so the cheapest such touch is relaxed into three RS pieces
    q0 → T1 → T2 → q1 with both touches free to move (:func:`_two_touches`, Nelder–Mead in
-   (s1, s2)); there the OCP's gap falls from 6.8e-7 to 1.7e-7 as N doubles, i.e.
+   (s1, s2)); there the OCP's relative gap falls from 6.8e-7 to 1.7e-7 as N doubles, i.e.
    discretisation error.
 
 Approximate, stated: pairs beyond the caps are not refined, a feasible set narrower than
