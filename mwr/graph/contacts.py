@@ -35,7 +35,7 @@ from ..geometry.boundary import GrownBoundary
 from ..path import Path, Segment, wrap_angle
 from ..reeds_shepp import candidate_costs, candidate_path, free_paths
 from .edges import Candidate, Vertex
-from .jumps import _costs_of, _golden_min
+from .jumps import _brent_min, _costs_of
 
 __all__ = ["first_contacts", "contact_edges"]
 
@@ -90,7 +90,9 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
     """Candidates q → (first contact with ∂P_j, then rotation in place to a tangent heading).
 
     With ``other`` = (name, configuration) of the other terminal, every RS word from each
-    contact vertex to it is returned as well (family "E8"), oriented vertex → other, and
+    contact vertex to it is returned as well (family "E8"), oriented vertex → other, unless
+    a path through the vertex and the word must cost more than ``bound`` (at least the
+    straight distance from q to the vertex plus the word); and
     the direct paths q → contact → rotation → RS word → other of :func:`_rotate_then_word`
     (``bound`` goes to it); for every (k, ∂P_k) of ``boundaries``, the paths q → contact →
     rotation → one swing tangent to ∂P_k of :func:`_tangent_swings`, ending at a vertex,
@@ -111,7 +113,9 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
             if other is not None:
                 p = bj.point(s)
                 cfg = (float(p[0]), float(p[1]), tau + (0.0 if c == 1 else math.pi))
-                out.extend(Candidate(v, other[0], fp.path, "E8") for fp in free_paths(cfg, other[1], b))
+                lead = math.hypot(p[0] - q[0], p[1] - q[1])          # any path through v costs at least this to v
+                out.extend(Candidate(v, other[0], fp.path, "E8") for fp in free_paths(cfg, other[1], b)
+                           if lead + fp.cost <= bound)
         if other is not None:
             for tail in _rotate_then_word(e, other[1], b, bound - seg.cost(b)):
                 out.append(Candidate(name, other[0], Path(path.start, (seg,) + tail.segments, b).simplified(tol=1e-12),
@@ -121,7 +125,9 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
                 out.append(Candidate(name, vertex, Path(path.start, (seg,) + tail.segments, b).simplified(tol=1e-12),
                                      "E8"))
                 if other is not None:
-                    out.extend(Candidate(vertex, other[0], fp.path, "E8") for fp in free_paths(tail.end, other[1], b))
+                    lead = math.hypot(tail.end[0] - q[0], tail.end[1] - q[1])
+                    out.extend(Candidate(vertex, other[0], fp.path, "E8") for fp in free_paths(tail.end, other[1], b)
+                               if lead + fp.cost <= bound)
     return out
 
 
@@ -174,7 +180,7 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
 
     ``g_w(δ) = b|δ| + F_w((x, y, θ + δ), target)`` for each of the 44 candidates w,
     bracketed on n values of δ ∈ [−π, π) (grid values ≤ ``bound`` only) and refined by
-    golden section (mwr.graph.jumps) to 1e-12. Where the optimum of a tail is
+    Brent's method (mwr.graph.jumps) to a bracket of 1e-12. Where the optimum of a tail is
     constrained instead (it grazes an obstacle), :func:`_tangent_swings` builds it.
     """
     x, y, th = (float(v) for v in q)
@@ -201,6 +207,7 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
     i, w = np.nonzero((cost[1:-1] < cost[:-2]) & (cost[1:-1] <= cost[2:]) & (cost[1:-1] <= bound))
     i = i + 1
     if len(i):
-        star = _golden_min(lambda z: _costs_of(w, target, configs(z), b) + b * np.abs(z), d[i] - h, d[i] + h, 1e-12)
+        star = _brent_min(lambda z, rows: _costs_of(w[rows], target, configs(z), b) + b * np.abs(z),
+                          d[i] - h, d[i] + h, 1e-12)
         result += build(star, w)
     return result
