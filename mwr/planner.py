@@ -48,8 +48,8 @@ from .collision import FREE_TOL, batch_clearance
 from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.contacts import contact_edges
-from .graph.edges import (Candidate, Vertex, all_pair_edges, boundary_edges, direct_edges, scene_free,
-                          terminal_edges_many)
+from .graph.edges import (Candidate, Vertex, all_pair_edges, boundary_edge, boundary_edges, direct_edges,
+                          scene_free, terminal_edges_many)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
 from .graph.jumps import _grid_poses, jump_edges
@@ -371,11 +371,7 @@ def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float
             if v not in before:
                 pairs.add((vs[i - 1], v))
                 pairs.add((v, vs[(i + 1) % len(vs)]))
-        for a, z in sorted(pairs):
-            pose = bj.pose(a.s)
-            th = float(pose[2]) + (0.0 if c == 1 else math.pi)
-            seg = BoundarySegment(bj, a.s, (z.s - a.s) % bj.length, c, obstacle=j)
-            e4.append(Candidate(a, z, Path((float(pose[0]), float(pose[1]), th), (seg,), b), "E4"))
+        e4 += [boundary_edge(j, bj, a, z, b) for a, z in sorted(pairs)]
     for c in e4:
         _add(graph, c)
     return e4
@@ -400,10 +396,7 @@ def _shortest(graph: nx.Graph) -> tuple[float, list | None]:
 
 
 def _shortest_cost(graph: nx.Graph) -> float:
-    try:
-        return float(nx.dijkstra_path_length(graph, "I", "G", weight="cost"))
-    except nx.NetworkXNoPath:
-        return math.inf
+    return _shortest(graph)[0]
 
 
 def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:

@@ -37,7 +37,7 @@ from ..path import Path, Segment, wrap_angle
 from ..reeds_shepp import free_paths
 from .tangents import common_tangents, common_tangents_many
 
-__all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "bitangent_edges",
+__all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "boundary_edge", "bitangent_edges",
            "reversal_edges", "reversal_groups", "reversal_rows", "candidate_rows", "scene_free", "first_free", "pair_edges", "all_pair_edges",
            "boundary_edges", "terminal_edges", "terminal_edges_many", "direct_edges"]
 
@@ -418,13 +418,16 @@ def boundary_edges(j: int, bj: GrownBoundary, vertices, b: float) -> list[Candid
         vs = sorted({v for v in vertices if v.obstacle == j and v.c == c}, key=lambda v: v.s)
         if len(vs) < 2:
             continue
-        for a, z in zip(vs, vs[1:] + vs[:1]):
-            ds = (z.s - a.s) % bj.length
-            p = bj.point(a.s)
-            th = float(bj.heading(a.s)) + (0.0 if c == 1 else math.pi)
-            seg = BoundarySegment(bj, a.s, ds, c, obstacle=j)
-            out.append(Candidate(a, z, Path((float(p[0]), float(p[1]), th), (seg,), b), "E4"))
+        out += [boundary_edge(j, bj, a, z, b) for a, z in zip(vs, vs[1:] + vs[:1])]
     return out
+
+
+def boundary_edge(j: int, bj: GrownBoundary, a: Vertex, z: Vertex, b: float) -> Candidate:
+    """E4 from vertex a counter-clockwise along ∂P_j to vertex z (same heading class)."""
+    pose = bj.pose(a.s)
+    th = float(pose[2]) + (0.0 if a.c == 1 else math.pi)
+    seg = BoundarySegment(bj, a.s, (z.s - a.s) % bj.length, a.c, obstacle=j)
+    return Candidate(a, z, Path((float(pose[0]), float(pose[1]), th), (seg,), b), "E4")
 
 
 def terminal_edges(name: str, q, j: int, bj: GrownBoundary, b: float) -> list[Candidate]:

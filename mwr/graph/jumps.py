@@ -336,16 +336,12 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
     lengths = np.array([boundaries[k].length for k in which])
     tol = 1e-7 * (1.0 + lengths)
 
-    def g(x, reps=1):
-        t = (lambda v: np.tile(v, reps) if v.ndim == 1 else np.tile(v, (reps, 1))) if reps > 1 else (lambda v: v)
-        return _costs_of(t(w), t(q), _configs(boundaries, t(which), x, t(c)), b) - t(sigma) * (x - t(base))
-
     def g_rows(x, rows):
         return _costs_of(w[rows], q[rows], _configs(boundaries, which[rows], x, c[rows]), b) - sigma[rows] * (x - base[rows])
 
     star = _snap_kinks(_brent_min(g_rows, base - h, base + h, tol), w, q, boundaries, which, c, b, h, lengths)
     eps = 1e-7 * (1.0 + lengths)
-    three = g(np.r_[star, star + eps, star - eps], reps=3).reshape(3, -1)
+    three = g_rows(np.r_[star, star + eps, star - eps], np.tile(np.arange(len(star)), 3)).reshape(3, -1)
     g0 = three[0]
     jump = np.maximum(np.abs(three[1] - g0), np.abs(three[2] - g0))
     inside = (np.abs(star - base) < h - 2 * tol) & np.isfinite(g0) & (jump < 1e3 * eps)
