@@ -1453,11 +1453,11 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
 
     # bounds from a circle about each obstacle
     info = []
-    cores = [_core(ob) for ob in obstacles]
+    prepared = [_prepared(ob) for ob in obstacles]
+    cores = [core for core, _, _ in prepared]
     cap = np.full(n, np.inf)
-    for ob, core in zip(obstacles, cores):
+    for ob, (core, (c, outer, inner), _) in zip(obstacles, prepared):
         t = time.perf_counter()
-        c, outer, inner = _bounding(ob, core)
         dist, frac = _trace_to_point(tr, sl, c)
         info.append((c, outer, inner, dist, frac))
         np.minimum(cap, dist - inner, out=cap)
@@ -1505,7 +1505,7 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
             continue
         t = time.perf_counter()
         c, outer, inner, dist, frac = info[i]
-        ev = smooth[i] = _Smooth(ob, c)
+        ev = smooth[i] = prepared[i][2]
         rows = np.nonzero(dist - outer <= cap)[0]
         if rows.size:
             R = _take(tr, rows)
@@ -1568,6 +1568,27 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
     cont_i[~cand] = -1
     fc = np.where(np.isfinite(fcont), fcont, np.nan)
     return best, bf, bi, fc, cont_i
+
+
+_PREPARED: dict = {}
+
+
+def _prepared(shape: ConvexShape):
+    """(core, bounding circle, evaluator) of an obstacle, kept between calls.
+
+    They depend on the shape only (shapes are immutable); the cache holds the shape
+    itself, so an entry is used only for that very object, and is cleared when large.
+    """
+    hit = _PREPARED.get(id(shape))
+    if hit is not None and hit[0] is shape:
+        return hit[1]
+    core = _core(shape)
+    bound = _bounding(shape, core)
+    out = (core, bound, _Smooth(shape, bound[0]) if core[0] == "smooth" else None)
+    if len(_PREPARED) >= 4096:
+        _PREPARED.clear()
+    _PREPARED[id(shape)] = (shape, out)
+    return out
 
 
 def _slice(sorted_kinds: np.ndarray, k: int) -> slice:

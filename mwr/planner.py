@@ -48,13 +48,14 @@ from .collision import FREE_TOL, batch_clearance
 from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.contacts import contact_edges
-from .graph.edges import (Candidate, Vertex, all_pair_edges, boundary_edge, boundary_edges, direct_edges,
-                          scene_free, terminal_edges_many)
+from .graph.edges import (Candidate, CandidatePool, Vertex, all_pair_edges, boundary_edge, boundary_edges,
+                          direct_edges, scene_free, terminal_pool)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
 from .graph.jumps import _grid_poses, jump_edges
 from .graph.touches import split_at_touches, touch_edges
 from .path import Path, Segment, wrap_angle
+from .reeds_shepp import free_distance
 from .scene import Scene
 
 __all__ = ["Plan", "JumpPoint", "SceneGraph", "plan", "build_graph"]
@@ -110,12 +111,18 @@ class Plan:
 
 @dataclass(frozen=True)
 class SceneGraph:
-    """The scene-only part of the graph: boundary vertices and free E1/E2/E3 edges."""
+    """The scene-only part of the graph: boundary vertices, the free E1/E2/E3 edges and the E4 edges between them.
+
+    ``graph`` holds all of them (nodes "I" and "G" without edges); a query copies it
+    and adds its own edges.
+    """
 
     scene: Scene
     candidates: tuple[Candidate, ...]
-    counts: dict
-    timings: dict
+    boundary: tuple[Candidate, ...]
+    graph: nx.Graph = field(repr=False, compare=False)
+    counts: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
 
     @property
     def vertices(self) -> set:
@@ -123,11 +130,6 @@ class SceneGraph:
         for c in self.candidates:
             vs.update(x for x in (c.u, c.v) if isinstance(x, Vertex))
         return vs
-
-
-def _free_mask(candidates: list[Candidate], scene: Scene) -> np.ndarray:
-    """Exact collision check of every candidate's primitive segments at once."""
-    return _paths_free([c.path for c in candidates], scene)
 
 
 def _paths_free(paths: list[Path], scene: Scene) -> np.ndarray:
@@ -182,9 +184,12 @@ def build_graph(scene: Scene) -> SceneGraph:
     keep += [g.candidate(int(i)) for g, i in zip(e2_groups, chosen) if i >= 0]
     e2_kept = int(np.sum(chosen >= 0))
     t2 = time.perf_counter()
+    graph, e4 = _graph(keep, scene, b)
+    t3 = time.perf_counter()
     counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept),
-              "E3": (len(e3), sum(c.family == "E3" for c in keep))}
-    sg = SceneGraph(scene, tuple(keep), counts, {"tangents": t1 - t0, "collision": t2 - t1})
+              "E3": (len(e3), sum(c.family == "E3" for c in keep)), "E4": (len(e4), len(e4))}
+    sg = SceneGraph(scene, tuple(keep), tuple(e4), graph, counts,
+                    {"tangents": t1 - t0, "collision": t2 - t1, "boundary": t3 - t2})
     if len(_CACHE) > 32:
         _CACHE.clear()
     _CACHE[key] = sg
@@ -229,21 +234,14 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     sg = build_graph(scene)
     t1 = time.perf_counter()
 
-    terminals = []
-    for name, q in (("I", q0), ("G", q1)):
-        for group in terminal_edges_many(name, q, [(j, scene.grown(j)) for j in range(len(scene.obstacles))], b):
-            terminals += group
-    direct = direct_edges(q0, q1, b)
-    cands = terminals + direct
-    ok = _free_mask(cands, scene)
-    kept_t = [_goal_last(c) for c, f in zip(cands, ok) if f and c.family == "E5"]
-    kept_d = [c for c, f in zip(cands, ok) if f and c.family in ("E6", "E7")]
+    boundaries = [(j, scene.grown(j)) for j in range(len(scene.obstacles))]
+    terminals = CandidatePool.joined([terminal_pool(name, q, boundaries, b) for name, q in (("I", q0), ("G", q1))]
+                                     + [CandidatePool.of(direct_edges(q0, q1, b))])
+    graph = sg.graph.copy()
+    first = _admit(graph, terminals, scene, b, q0, q1, math.inf, None)
+    ub = first.cost
     t2 = time.perf_counter()
 
-    graph0, e4 = _base_graph(sg, scene, b)
-    graph = graph0.copy()
-    e4 = e4 + _extend(graph, kept_t + kept_d, scene, b)
-    ub = _shortest_cost(graph)
     # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
     # P_j can beat ub (its cost is at least the length of its centre's trace through ∂P_j, _touch_bound)
     contacts, tasks = [], []
@@ -257,33 +255,29 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
         for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
             tasks.append((name, q, j, g, other))
             contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
-                                      boundaries=[(k, scene.grown(k)) for k in range(len(scene.obstacles))])
+                                      boundaries=boundaries)
     grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
-    jumps = jump_edges(tasks, b, bound=ub + 1e-9, cache=grid) + contacts
-    ok_j = _free_mask(jumps, scene)
-    kept_j = [_goal_last(c) for c, f in zip(jumps, ok_j) if f]
-    if kept_j:
-        e4 += _extend(graph, kept_j, scene, b)
+    jumps = CandidatePool.of(jump_edges(tasks, b, bound=ub + 1e-9, cache=grid) + contacts)
+    second = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes)
     # E9 touches (mwr.graph.touches) against the second search's cost
-    ub2, nodes = _shortest(graph)
+    ub2 = second.cost
     near = [(j, scene.grown(j)) for j in range(len(scene.obstacles)) if touch_lb[j] <= ub2 + 1e-9]
     touches = (touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene, cache=grid)
                if near else [])
-    kept_9 = [_goal_last(c) for c, f in zip(touches, _free_mask(touches, scene)) if f]
-    if kept_9:
-        e4 += _extend(graph, kept_9, scene, b)
-        ub2, nodes = _shortest(graph)
+    touches = CandidatePool.of(touches)
+    third = _admit(graph, touches, scene, b, q0, q1, second.cost, second.nodes)
+    nodes = third.nodes
     t3 = time.perf_counter()
 
+    stages = (first, second, third)
+    kept = [c for st in stages for c in st.kept]
+    e4 = list(sg.boundary) + [c for st in stages for c in st.boundary]
     counts = dict(sg.counts)
     counts["E4"] = (len(e4), len(e4))
-    for fam, pool, kept in (("E5", terminals + [c for c in jumps if c.family == "E5"],
-                             kept_t + [c for c in kept_j if c.family == "E5"]),
-                            ("E8", [c for c in jumps if c.family == "E8"], [c for c in kept_j if c.family == "E8"]),
-                            ("E9", touches, kept_9),
-                            ("E6", [c for c in direct if c.family == "E6"], [c for c in kept_d if c.family == "E6"]),
-                            ("E7", [c for c in direct if c.family == "E7"], [c for c in kept_d if c.family == "E7"])):
-        counts[fam] = (len(pool), len(kept))
+    for fam in ("E5", "E8", "E9", "E6", "E7"):
+        counts[fam] = (sum(int(np.sum(p.family == fam)) for p in (terminals, jumps, touches)),
+                       sum(c.family == fam for c in kept))
+    counts["unchecked"] = sum(st.unchecked for st in stages)
     counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
     counts["obstacles_pruned"] = skipped
     if nodes is None:
@@ -329,21 +323,6 @@ def _touch_bound(g, b: float, q0, q1) -> float:
     return float(d.min()) - h
 
 
-_BASE: dict = {}
-
-
-def _base_graph(sg: SceneGraph, scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:
-    """The scene part as a graph with its E4 edges, built once per scene graph (queries copy it)."""
-    hit = _BASE.get(id(sg))
-    if hit is not None and hit[0] is sg:
-        return hit[1], hit[2]
-    graph, e4 = _graph(list(sg.candidates), scene, b)
-    if len(_BASE) > 32:
-        _BASE.clear()
-    _BASE[id(sg)] = (sg, graph, e4)
-    return graph, e4
-
-
 def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float) -> list[Candidate]:
     """Add free candidates to the graph, and E4 edges from each new vertex to its neighbours on ∂P.
 
@@ -377,6 +356,71 @@ def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float
     return e4
 
 
+@dataclass(frozen=True)
+class _Admitted:
+    """What :func:`_admit` added: the free candidates, their E4 edges, the shortest path after, how many were skipped."""
+
+    kept: tuple[Candidate, ...]
+    boundary: tuple[Candidate, ...]
+    cost: float
+    nodes: list | None
+    unchecked: int
+
+
+_JUNCTION_TOL = 1e-9          # the largest gap between consecutive edges that _assemble accepts
+
+
+def _through_bound(pool: CandidatePool, q0, q1, b: float) -> np.ndarray:
+    """A lower bound of the cost of every I → G path of the graph that uses each candidate edge.
+
+    Such a path runs from q_I to one end of the edge, along it, and from the other end
+    to q_G; each part costs at least the obstacle-free optimum between its end
+    configurations, the RS distance d (MATH.md §2): the bound is
+    ``cost + min(d(q_I, start) + d(end, q_G), d(q_I, end) + d(start, q_G))``. Consecutive
+    edges of a graph path meet only to within ``_JUNCTION_TOL``, and d grows like
+    √(b·gap) there (a sideways shift), so 1e-3·√b — ten such gaps of the largest size
+    — is taken off.
+    """
+    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
+    d = free_distance
+    start, end = pool.start, pool.end
+    via = np.minimum(d(q0, start, b) + d(end, q1, b), d(q0, end, b) + d(start, q1, b))
+    return pool.cost + via - 1e-3 * math.sqrt(b)
+
+
+def _admit(graph: nx.Graph, pool: CandidatePool, scene: Scene, b: float, q0, q1, cost: float, nodes,
+           first: int = 32) -> _Admitted:
+    """Add the free candidates of ``pool`` that can shorten the I → G path of ``graph`` (cost ``cost``).
+
+    Candidates are checked by the exact collision test in increasing order of
+    :func:`_through_bound`, in chunks of ``first``, 2·``first``, …; after each chunk the
+    free ones join the graph (with their E4 edges, :func:`_extend`) and the shortest path
+    is searched again. Checking stops at the first candidate whose bound exceeds the
+    current shortest cost: every edge of a cheaper path has a bound below that path's
+    cost, so the candidates left out cannot change the answer (they are counted as
+    ``unchecked``, and neither built nor put in the graph).
+    """
+    if not len(pool):
+        return _Admitted((), (), cost, nodes, 0)
+    bound = _through_bound(pool, q0, q1, b)
+    order = np.argsort(bound, kind="stable")
+    kept, e4 = [], []
+    i, size = 0, first
+    while i < len(order) and bound[order[i]] <= cost + 1e-9:
+        take = order[i:i + size]
+        take = take[bound[take] <= cost + 1e-9]
+        cands = pool.build(take)
+        ok = _paths_free([c.path for c in cands], scene)
+        new = [_goal_last(c) for c, f in zip(cands, ok) if f]
+        i += len(take)
+        size *= 2
+        if new:
+            kept += new
+            e4 += _extend(graph, new, scene, b)
+            cost, nodes = _shortest(graph)
+    return _Admitted(tuple(kept), tuple(e4), cost, nodes, len(order) - i)
+
+
 def _goal_last(c: Candidate) -> Candidate:
     """Edges built from the goal outwards (or towards the start) read in the direction I → … → G."""
     if c.u == "G":
@@ -393,10 +437,6 @@ def _shortest(graph: nx.Graph) -> tuple[float, list | None]:
     except nx.NetworkXNoPath:
         return math.inf, None
     return float(cost), nodes
-
-
-def _shortest_cost(graph: nx.Graph) -> float:
-    return _shortest(graph)[0]
 
 
 def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:

@@ -242,6 +242,45 @@ def _variant_inputs(x, y, phi, s, c):
     return ((x, y, phi, s, c), (-x, y, -phi, -s, c), (x, -y, -phi, -s, c), (-x, -y, phi, s, c))
 
 
+_FORMULA = np.array([[f for f, _, _ in _BASE].index(cand.formula) for cand in CANDIDATES])
+_BACKWARDS = np.array([cand.backwards for cand in CANDIDATES])
+_VARIANT = np.array([cand.variant for cand in CANDIDATES])
+_SIGN_X = np.where((_VARIANT == 1) | (_VARIANT == 3), -1.0, 1.0)      # the signs of _variant_inputs
+_SIGN_Y = np.where(_VARIANT >= 2, -1.0, 1.0)
+_SIGN_PHI = np.where((_VARIANT == 1) | (_VARIANT == 2), -1.0, 1.0)
+_SIGN_OUT = _SIGN_X                                                    # timeflip negates the amounts
+
+
+def candidate_amounts(index, x, y, phi) -> np.ndarray:
+    """(m, 5) signed unit-radius amounts of candidate ``index[i]`` for the local goal (x, y, φ)[i], NaN-padded.
+
+    Row i equals :func:`_evaluate` of ``CANDIDATES[index[i]]`` in path order; the rows are
+    grouped by base formula, so one numpy pass per formula (at most 8) covers any mix
+    of candidates. No validation (internal batch use).
+    """
+    index = np.asarray(index, dtype=int)
+    out = np.full((len(index), 5), np.nan)
+    if not len(index):
+        return out
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s, c = np.sin(phi), np.cos(phi)
+        back = _BACKWARDS[index]
+        xb = np.where(back, x * c + y * s, x)
+        yb = np.where(back, x * s - y * c, y)
+        sx, sy, sp = _SIGN_X[index], _SIGN_Y[index], _SIGN_PHI[index]
+        args = (sx * xb, sy * yb, sp * phi, sp * s, c)
+        form = _FORMULA[index]
+        for k in np.unique(form):
+            m = np.nonzero(form == k)[0]
+            vals = _BASE[k][0](_NumpyOps, *(a[m] for a in args))
+            v = np.column_stack([np.broadcast_to(u, m.shape) for u in vals]) * _SIGN_OUT[index[m], None]
+            rev = back[m]
+            n = v.shape[1]
+            out[m[~rev], :n] = v[~rev]
+            out[m[rev], :n] = v[rev, ::-1]
+    return out
+
+
 def _length_terms(o, x, y, phi):
     """Yield (candidate index, unit-radius length) for every candidate; lengths are NaN where absent.
 

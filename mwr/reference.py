@@ -20,7 +20,7 @@ import numpy as np
 from . import _validate
 from .errors import MwrError
 from .graph.edges import Candidate, Vertex, boundary_edges
-from .planner import Plan, _add, _assemble, _free_mask, _verify
+from .planner import Plan, _add, _assemble, _paths_free, _verify
 from .reeds_shepp import free_paths
 from .scene import Scene
 
@@ -52,7 +52,7 @@ def plan_reference(scene: Scene, start=None, goal=None, resolution: int = 16, *,
             if isinstance(u, Vertex) and isinstance(v, Vertex) and u.obstacle == v.obstacle and u.s == v.s:
                 continue
             cands.extend(Candidate(u, v, fp.path, "RS") for fp in free_paths(nodes[u], nodes[v], b)[:words])
-    free = _free_mask(cands, scene)
+    free = _paths_free([c.path for c in cands], scene)
     graph = nx.Graph()
     graph.add_nodes_from(["I", "G"])
     for c, ok in zip(cands, free):

@@ -95,6 +95,24 @@ def test_every_candidate_is_a_genuine_path():
     assert min(counts) >= 10       # E6 needs the non-shortest words
 
 
+def test_batched_candidate_amounts_equal_the_per_candidate_formulas():
+    """candidate_amounts (rows grouped by base formula) reproduces each candidate's own evaluation exactly."""
+    rng = np.random.default_rng(14)
+    n = 4000
+    x, y = rng.uniform(-6, 6, n), rng.uniform(-6, 6, n)
+    phi = rng.uniform(-2 * math.pi, 2 * math.pi, n)
+    index = rng.integers(0, len(rs.CANDIDATES), n)
+    got = rs.candidate_amounts(index, x, y, phi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for w in range(len(rs.CANDIDATES)):
+            m = index == w
+            want = np.column_stack(rs._evaluate(rs._NumpyOps, rs.CANDIDATES[w], x[m], y[m], phi[m]))
+            k = len(rs.CANDIDATES[w].kinds)
+            np.testing.assert_array_equal(got[m, :k], want)
+            assert np.all(np.isnan(got[m, k:]))
+    assert np.isfinite(got[:, 0]).mean() > 0.5          # most candidates exist somewhere: the test compares numbers
+
+
 def test_broadcasting_and_shapes():
     rng = np.random.default_rng(13)
     q0, q1 = random_pairs(rng, 50, 0.5)

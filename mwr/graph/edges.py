@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -39,7 +40,7 @@ from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "boundary_edge", "bitangent_edges",
            "reversal_edges", "reversal_groups", "reversal_rows", "candidate_rows", "scene_free", "first_free", "pair_edges", "all_pair_edges",
-           "boundary_edges", "terminal_edges", "terminal_edges_many", "direct_edges"]
+           "boundary_edges", "terminal_edges", "terminal_edges_many", "terminal_pool", "direct_edges", "CandidatePool"]
 
 
 @dataclass(frozen=True, order=True)
@@ -70,6 +71,56 @@ class Candidate:
     @property
     def cost(self) -> float:
         return self.path.cost
+
+
+@dataclass(frozen=True)
+class CandidatePool:
+    """Candidate edges known by arrays, their :class:`Candidate` objects built only on demand.
+
+    ``start`` and ``end`` are the (n, 3) configurations at the edges' first and second
+    vertex, ``cost`` the (n,) path costs and ``family`` the (n,) family names;
+    ``build(rows)`` returns the candidates of those rows, in that order. The planner
+    bounds every candidate from these arrays and builds only those it checks.
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    cost: np.ndarray
+    family: np.ndarray
+    build: Callable[[np.ndarray], list]
+
+    def __len__(self) -> int:
+        return len(self.cost)
+
+    @staticmethod
+    def of(candidates: list) -> "CandidatePool":
+        """A pool over built candidates."""
+        cands = list(candidates)
+        return CandidatePool(np.array([c.path.start for c in cands], dtype=float).reshape(-1, 3),
+                             np.array([c.path.end for c in cands], dtype=float).reshape(-1, 3),
+                             np.array([c.cost for c in cands], dtype=float),
+                             np.array([c.family for c in cands], dtype=object),
+                             lambda rows: [cands[int(i)] for i in rows])
+
+    @staticmethod
+    def joined(pools: list) -> "CandidatePool":
+        """One pool over several (rows numbered in order)."""
+        pools = [p for p in pools if len(p)]
+        if not pools:
+            return CandidatePool.of([])
+        offsets = np.cumsum([0] + [len(p) for p in pools])
+
+        def build(rows):
+            rows = np.asarray(rows, dtype=int)
+            k = np.searchsorted(offsets, rows, side="right") - 1
+            out = [None] * len(rows)
+            for m in np.unique(k):
+                at = np.nonzero(k == m)[0]
+                for i, c in zip(at, pools[m].build(rows[at] - offsets[m])):
+                    out[i] = c
+            return out
+        return CandidatePool(np.concatenate([p.start for p in pools]), np.concatenate([p.end for p in pools]),
+                             np.concatenate([p.cost for p in pools]), np.concatenate([p.family for p in pools]), build)
 
 
 def _wrap(t: float) -> float:
@@ -443,31 +494,65 @@ def terminal_edges(name: str, q, j: int, bj: GrownBoundary, b: float) -> list[Ca
 def terminal_edges_many(name: str, q, obstacles, b: float) -> list[list[Candidate]]:
     """:func:`terminal_edges` for several (j, ∂P_j) at once: the tangents of both swing circles
     and every boundary solved together, the vertices of each boundary in one call."""
-    x, y, th0 = q
+    pool = terminal_pool(name, q, obstacles, b)
+    owner = pool.owner
+    built = iter(pool.build(np.arange(len(pool))))
+    return [[next(built) for _ in range(int(np.sum(owner == m)))] for m in range(len(obstacles))]
+
+
+@dataclass(frozen=True)
+class _TerminalPool(CandidatePool):
+    owner: np.ndarray = None          # (n,) position in ``obstacles`` of each row's boundary
+
+
+def terminal_pool(name: str, q, obstacles, b: float) -> CandidatePool:
+    """:func:`terminal_edges_many` as a :class:`CandidatePool`: costs and end configurations in closed form.
+
+    Row order is that of :func:`terminal_edges_many` (obstacle, wheel, tangent, sense).
+    A row's path is ``C S`` from q: the swing to the tangent point (amount δ or δ − 2π),
+    then the straight of the tangent's length, ending at the boundary point with
+    heading θ0 + δ; its vertex is found when the row is built.
+    """
+    x, y, th0 = (float(v) for v in q)
     n = np.array([-math.sin(th0), math.cos(th0)])
     wheels = []
     for kind, pivot_side in (("L", 1.0), ("R", -1.0)):
         w = np.array([x, y]) + pivot_side * b * n
         wheels.append((kind, pivot_side, w, Disc((float(w[0]), float(w[1])), b)))
     tangents = common_tangents_many([(circle, 0.0, bj.shape, bj.r) for _, bj in obstacles for *_, circle in wheels])
-    out = []
-    for m, (j, bj) in enumerate(obstacles):
-        paths, points = [], []
+    rows = []                                  # (owner, kind, swing amount, straight amount, end x, end y, end heading)
+    for m in range(len(obstacles)):
         for (kind, pivot_side, w, _), ts in zip(wheels, tangents[2 * m:2 * m + 2]):
             for t in ts:
-                tp = np.array(t.p_a)
+                tp = t.p_a
                 ang = math.atan2(tp[1] - w[1], tp[0] - w[0])
                 th_t = ang + pivot_side * 0.5 * math.pi       # heading of the centre on the circle at tp
-                d = np.array(t.p_b) - tp
-                gear = 1.0 if d @ np.array([math.cos(th_t), math.sin(th_t)]) > 0 else -1.0
+                dx, dy = t.p_b[0] - tp[0], t.p_b[1] - tp[1]
+                gear = 1.0 if dx * math.cos(th_t) + dy * math.sin(th_t) > 0 else -1.0
                 dth = (th_t - th0) % (2 * math.pi)
                 for delta in (dth, dth - 2 * math.pi):          # turn CCW or CW to the same point
-                    amount = delta if kind == "L" else -delta
-                    paths.append(Path(q, (Segment(kind, amount), Segment("S", gear * t.length)), b).simplified(tol=0.0))
-                    points.append(t.p_b)
-        verts = vertices_at(bj, j, points, [p.junctions[-1, 2] for p in paths])
-        out.append([Candidate(name, v, path, "E5") for (v, _), path in zip(verts, paths)])
-    return out
+                    rows.append((m, kind, delta if kind == "L" else -delta, gear * t.length, t.p_b[0], t.p_b[1],
+                                 th0 + delta))
+    owner = np.array([r[0] for r in rows], dtype=int)
+    swing = np.array([r[2] for r in rows], dtype=float)
+    straight = np.array([r[3] for r in rows], dtype=float)
+    end = np.array([r[4:7] for r in rows], dtype=float).reshape(-1, 3)
+    cost = b * np.abs(swing) + np.abs(straight)
+    start = np.broadcast_to(np.array([x, y, th0]), (len(rows), 3))
+
+    def build(idx):
+        idx = np.asarray(idx, dtype=int)
+        out = [None] * len(idx)
+        for m in np.unique(owner[idx]):
+            at = np.nonzero(owner[idx] == m)[0]
+            j, bj = obstacles[m]
+            paths = [Path(q, (Segment(rows[i][1], rows[i][2]), Segment("S", rows[i][3])), b).simplified(tol=0.0)
+                     for i in idx[at]]
+            verts = vertices_at(bj, j, [rows[i][4:6] for i in idx[at]], [p.junctions[-1, 2] for p in paths])
+            for k, (v, _), path in zip(at, verts, paths):
+                out[k] = Candidate(name, v, path, "E5")
+        return out
+    return _TerminalPool(start, end, cost, np.full(len(rows), "E5", dtype=object), build, owner)
 
 
 def direct_edges(q0, q1, b: float) -> list[Candidate]:

@@ -21,7 +21,7 @@ of 1e-7·(1 + |∂P|); on a smooth minimum the cost error is then ~1e-14 (quadra
 the position error) and the jump conditions hold to ~1e-7. A minimum on a kink of F_w
 (one of the word's segments passing through zero, e.g. the ``C S`` arrival inside the
 ``C S C`` word) is then moved onto the kink by false position (Illinois) on that
-segment's amount, to rounding. Minima at a discontinuity
+segment's amount, to rounding (1e-14). Minima at a discontinuity
 of F_w (its formula's angle wrapping) are rejected. A touch point (a free piece
 through a jump point with no boundary travel) is a one-sided minimum of both g_+ and
 g_−, which the grid need not bracket; it is reached through two nearby vertices
@@ -35,13 +35,14 @@ import math
 import numpy as np
 
 from ..geometry.boundary import GrownBoundary
-from ..reeds_shepp import CANDIDATES, _NumpyOps, _evaluate, candidate_costs, candidate_path, to_local
+from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, to_local
 from .edges import Candidate, Vertex
 from .geodesic import geodesic_to_boundary
 
 __all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "grid_costs"]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+_KINK_AFTER = 12          # Brent steps before the rows still running are tried as minima on a kink
 
 
 def boundary_grid(bj: GrownBoundary, b: float, per_b: int = 8, minimum: int = 64) -> np.ndarray:
@@ -90,52 +91,26 @@ def _amounts_of(index: np.ndarray, q, configs: np.ndarray, b: float) -> np.ndarr
     """(m, 5) unit-radius segment amounts of candidate ``index[i]`` to ``configs[i]`` (NaN-padded)."""
     q = np.asarray(q, dtype=float)
     x, y, phi = to_local(q if q.ndim == 2 else q[None, :], configs, b)
-    out = np.full((len(index), 5), np.nan)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        order = np.argsort(index, kind="stable")
-        words, first = np.unique(index[order], return_index=True)
-        bounds = np.r_[first, len(order)]
-        for w, a, z in zip(words, bounds[:-1], bounds[1:]):
-            m = order[a:z]
-            for col, v in enumerate(_evaluate(_NumpyOps, CANDIDATES[w], x[m], y[m], phi[m])):
-                out[m, col] = v
-    return out
+    return candidate_amounts(index, np.broadcast_to(x, len(index)), np.broadcast_to(y, len(index)),
+                             np.broadcast_to(phi, len(index)))
 
 
 _N_SEGMENTS = np.array([len(cand.kinds) for cand in CANDIDATES], dtype=int)
 
 
-def _snap_kinks(star, w, q, boundaries, which, c, b: float, h, lengths) -> np.ndarray:
-    """Move minima that sit on a kink of F_w (a segment passing through zero) onto the kink exactly.
+def _illinois(f, lo: np.ndarray, hi: np.ndarray, flo: np.ndarray, fhi: np.ndarray,
+              zero: float = 1e-14) -> tuple[np.ndarray, np.ndarray]:
+    """Roots of f in brackets [lo, hi] with f(lo)·f(hi) < 0: the Illinois variant of false position, vectorised.
 
-    Golden section can leave such a minimum off the kink with a tiny segment (g is flat
-    there to second order when the neighbouring segment takes over the motion); the kink
-    is the root of that segment's amount, bracketed by ±100× the sliver (at least
-    1e-6·(1 + |∂P|), at most half a grid step) and found by the Illinois variant of
-    false position down to a bracket of 4 ulp (or an exact zero), so the path loses the
-    segment instead of keeping a sliver.
+    ``f(x, rows)`` evaluates the rows ``rows`` at ``x``. A row stops where |f| ≤ ``zero``
+    (f is a segment amount of order one here: that is a zero to rounding, and the path
+    drops the segment) or at a bracket of 4 ulp. Returns (root, f(root)); at a jump of
+    f instead of a zero the root is the jump and its value is not small.
     """
-    amounts = _amounts_of(w, q, _configs(boundaries, which, star, c), b)
-    col = np.nanargmin(np.where(np.isnan(amounts), np.inf, np.abs(amounts)), axis=1)
-    rows = np.arange(len(star))
-    tiny = np.abs(amounts[rows, col]) < 1e-4
-    if not np.any(tiny):
-        return star
-    sel = np.nonzero(tiny)[0]
-    delta = np.clip(100.0 * b * np.abs(amounts[sel, col[sel]]), 1e-6 * (1.0 + lengths[sel]), 0.5 * h[sel])
-    qs = q[sel]
-
-    def f(x, rows):
-        cfg = _configs(boundaries, which[sel][rows], x, c[sel][rows])
-        return _amounts_of(w[sel][rows], qs[rows], cfg, b)[np.arange(len(rows)), col[sel][rows]]
-
-    every = np.arange(len(sel))
-    lo, hi = star[sel] - delta, star[sel] + delta
-    flo, fhi = f(lo, every), f(hi, every)
-    ok = np.sign(flo) * np.sign(fhi) < 0
-    root = 0.5 * (lo + hi)
-    act = np.nonzero(ok)[0]
-    side = np.zeros(len(sel))                 # Illinois: which end was kept last (−1 lo, +1 hi)
+    lo, hi, flo, fhi = (np.array(v, dtype=float) for v in (lo, hi, flo, fhi))
+    root, froot = 0.5 * (lo + hi), np.full(len(lo), np.nan)
+    act = np.arange(len(lo))
+    side = np.zeros(len(lo))                  # which end was kept last (−1 lo, +1 hi)
     for _ in range(100):
         if act.size == 0:
             break
@@ -151,13 +126,113 @@ def _snap_kinks(star, w, q, boundaries, which, c, b: float, h, lengths) -> np.nd
         lo[act], flo[act] = np.where(left, x, a), np.where(left, fx, fa)
         hi[act], fhi[act] = np.where(left, z, x), np.where(left, fz, fx)
         side[act] = np.where(left, 1, -1)
-        root[act] = x
+        root[act], froot[act] = x, fx
         width = hi[act] - lo[act]
-        done = (fx == 0) | (width <= 4 * np.finfo(float).eps * (1.0 + np.abs(x)))
+        done = (np.abs(fx) <= zero) | (width <= 4 * np.finfo(float).eps * (1.0 + np.abs(x)))
         act = act[~done]
+    return root, froot
+
+
+def _snap_kinks(star, w, q, boundaries, which, c, b: float, h, lengths, skip=None) -> np.ndarray:
+    """Move minima that sit on a kink of F_w (a segment passing through zero) onto the kink exactly.
+
+    Golden section can leave such a minimum off the kink with a tiny segment (g is flat
+    there to second order when the neighbouring segment takes over the motion); the kink
+    is the root of that segment's amount, bracketed by ±100× the sliver (at least
+    1e-6·(1 + |∂P|), at most half a grid step) and found by :func:`_illinois`, so the
+    path loses the segment instead of keeping a sliver. Rows in ``skip`` are on a kink already.
+    """
+    amounts = _amounts_of(w, q, _configs(boundaries, which, star, c), b)
+    col = np.nanargmin(np.where(np.isnan(amounts), np.inf, np.abs(amounts)), axis=1)
+    rows = np.arange(len(star))
+    tiny = np.abs(amounts[rows, col]) < 1e-4
+    if skip is not None:
+        tiny &= ~skip
+    if not np.any(tiny):
+        return star
+    sel = np.nonzero(tiny)[0]
+    delta = np.clip(100.0 * b * np.abs(amounts[sel, col[sel]]), 1e-6 * (1.0 + lengths[sel]), 0.5 * h[sel])
+    qs = q[sel]
+
+    def f(x, rows):
+        cfg = _configs(boundaries, which[sel][rows], x, c[sel][rows])
+        return _amounts_of(w[sel][rows], qs[rows], cfg, b)[np.arange(len(rows)), col[sel][rows]]
+
+    every = np.arange(len(sel))
+    lo, hi = star[sel] - delta, star[sel] + delta
+    flo, fhi = f(lo, every), f(hi, every)
+    ok = np.sign(flo) * np.sign(fhi) < 0
     out = star.copy()
-    out[sel[ok]] = root[ok]
+    if np.any(ok):
+        k = np.nonzero(ok)[0]
+        root, _ = _illinois(lambda x, rows: f(x, k[rows]), lo[k], hi[k], flo[k], fhi[k])
+        out[sel[k]] = root
     return out
+
+
+def _kink_minima(g, amounts, rows, a, z, tol):
+    """Minima of g on a kink: for brackets [a, z] where a segment amount changes sign, the zero if g is V-shaped there.
+
+    ``g(x, rows)`` and ``amounts(x, rows)`` (the (m, 5) segment amounts) evaluate the rows
+    ``rows``. The zero is found by :func:`_illinois`; it is accepted where the amount
+    vanishes there (< 1e-9, not an angle wrapping) and passes :func:`_lowest`.
+    Returns (accepted mask, zeros).
+    """
+    both = amounts(np.r_[a, z], np.r_[rows, rows])
+    am, zm = both[:len(rows)], both[len(rows):]
+    change = np.isfinite(am) & np.isfinite(zm) & (np.sign(am) * np.sign(zm) < 0)
+    score = np.where(change, np.abs(am) + np.abs(zm), np.inf)
+    col = np.argmin(score, axis=1)
+    k = np.nonzero(np.isfinite(score[np.arange(len(rows)), col]))[0]
+    accept = np.zeros(len(rows), dtype=bool)
+    root = np.full(len(rows), np.nan)
+    if k.size == 0:
+        return accept, root
+    ck = col[k]
+    r, fr = _illinois(lambda x, sub: amounts(x, rows[k[sub]])[np.arange(len(sub)), ck[sub]],
+                      a[k], z[k], am[k, ck], zm[k, ck])
+    good = (np.abs(fr) < 1e-9) & _lowest(g, rows[k], r, a[k], z[k], tol[k])
+    accept[k[good]] = True
+    root[k] = r
+    return accept, root
+
+
+def _lowest(g, rows, x, a, z, tol) -> np.ndarray:
+    """Whether g(x) is no larger than g at ±``tol`` and ±a tenth of the bracket [a, z] from x, to rounding.
+
+    The rounding allowance (1e-12 relative) matters on kinks of F_w, one side of which is
+    often flat to second order (where the neighbouring segment takes over the motion).
+    """
+    t, t2 = tol, np.maximum(tol, 0.1 * (z - a))
+    five = g(np.r_[x, x - t, x + t, x - t2, x + t2], np.tile(rows, 5)).reshape(5, -1)
+    slack = 1e-12 * (1.0 + np.abs(five[0]))
+    return np.isfinite(five[0]) & np.all(five[0] <= five[1:] + slack, axis=0)
+
+
+def _junction_minima(g, rows, a, z, tol, boundaries, which):
+    """Minima of g at a junction of ∂P's pieces inside the bracket [a, z] (where the curvature jumps).
+
+    F_w depends on the heading τ(s), so its derivative jumps with τ' = κ where a flat of
+    ∂P meets an arc: g can have a V-shaped minimum exactly there. The junction is taken
+    where it lies in the bracket and passes :func:`_lowest`. Returns (accepted mask, points).
+    """
+    point = np.full(len(rows), np.nan)
+    for k in np.unique(which[rows]):
+        m = np.nonzero(which[rows] == k)[0]
+        bj = boundaries[k]
+        starts = bj._starts
+        # junctions (periodic in s) in each bracket: the first one at or after a
+        turn = np.floor(a[m] / bj.length)
+        base = a[m] - turn * bj.length
+        i = np.searchsorted(starts, base, side="left")
+        nxt = np.where(i < len(starts), starts[np.minimum(i, len(starts) - 1)], bj.length + starts[0])
+        cand = nxt + turn * bj.length
+        point[m] = np.where((cand > a[m]) & (cand < z[m]) & (len(starts) > 1), cand, np.nan)
+    k = np.nonzero(np.isfinite(point))[0]
+    accept = np.zeros(len(rows), dtype=bool)
+    if k.size:
+        accept[k[_lowest(g, rows[k], point[k], a[k], z[k], tol[k])]] = True
+    return accept, point
 
 
 def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
@@ -186,13 +261,15 @@ def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
     return 0.5 * (a + z)
 
 
-def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
+def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200, bracket: bool = False):
     """Vectorised Brent minimisation (golden section with parabolic steps, as in ``fminbound``) in each bracket.
 
     ``f(x, rows)`` evaluates the rows ``rows`` at the points ``x`` (NaN = +∞). A row stops
     when its bracket is below ``tol`` (a number or one per row); rows still running are
     the only ones evaluated, so late iterations are cheap. Returns the best point found
-    in each bracket (a local minimiser to ``tol`` where f is unimodal there).
+    in each bracket (a local minimiser to ``tol`` where f is unimodal there). With
+    ``bracket``, returns ``(x, a, z, running)``: also the current brackets and which rows
+    had not converged after ``iterations`` steps.
     """
     gold = 0.5 * (3.0 - math.sqrt(5.0))
     n = len(lo)
@@ -209,7 +286,7 @@ def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
     fw, fv = fx.copy(), fx.copy()
     d, e = np.zeros(n), np.zeros(n)
     act = np.arange(n)
-    for _ in range(200):
+    for _ in range(iterations):
         xm = 0.5 * (a[act] + z[act])
         t1 = tol1[act]
         t2 = 2.0 * t1
@@ -254,6 +331,14 @@ def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
         x[act] = np.where(better, u, xa)
         fx[act] = np.where(better, fu, fxa)
         d[act], e[act] = new_d, new_e
+    else:
+        if bracket:
+            xm = 0.5 * (a[act] + z[act])
+            act = act[np.abs(x[act] - xm) > 2.0 * tol1[act] - 0.5 * (z[act] - a[act])]
+    if bracket:
+        running = np.zeros(n, dtype=bool)
+        running[act] = True
+        return x, a, z, running
     return x
 
 
@@ -339,7 +424,28 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
     def g_rows(x, rows):
         return _costs_of(w[rows], q[rows], _configs(boundaries, which[rows], x, c[rows]), b) - sigma[rows] * (x - base[rows])
 
-    star = _snap_kinks(_brent_min(g_rows, base - h, base + h, tol), w, q, boundaries, which, c, b, h, lengths)
+    def amounts(x, rows):
+        return _amounts_of(w[rows], q[rows], _configs(boundaries, which[rows], x, c[rows]), b)
+
+    # Brent for a few steps; rows still running then are mostly minima on a kink of F_w, where
+    # the parabolic steps do not help: those are solved as the zero of the vanishing segment,
+    # or put on the junction of ∂P's pieces inside the bracket
+    star, a, z, running = _brent_min(g_rows, base - h, base + h, tol, iterations=_KINK_AFTER, bracket=True)
+    slow = np.nonzero(running)[0]
+    on_kink = np.zeros(len(star), dtype=bool)
+    if slow.size:
+        accept, root = _kink_minima(g_rows, amounts, slow, a[slow], z[slow], tol[slow])
+        star[slow[accept]] = root[accept]
+        on_kink[slow[accept]] = True
+        rest = slow[~accept]
+        if rest.size:
+            accept, point = _junction_minima(g_rows, rest, a[rest], z[rest], tol[rest], boundaries, which)
+            star[rest[accept]] = point[accept]
+            on_kink[rest[accept]] = True
+            rest = rest[~accept]
+        if rest.size:
+            star[rest] = _brent_min(lambda x, rows: g_rows(x, rest[rows]), a[rest], z[rest], tol[rest])
+    star = _snap_kinks(star, w, q, boundaries, which, c, b, h, lengths, skip=on_kink)
     eps = 1e-7 * (1.0 + lengths)
     three = g_rows(np.r_[star, star + eps, star - eps], np.tile(np.arange(len(star)), 3)).reshape(3, -1)
     g0 = three[0]
