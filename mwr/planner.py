@@ -197,9 +197,26 @@ def build_graph(scene: Scene) -> SceneGraph:
 
 
 def _add(graph: nx.Graph, c: Candidate) -> None:
+    """Add the edge of ``c``, or replace a dearer one between the same vertices (by a new data dict)."""
     data = graph.get_edge_data(c.u, c.v)
-    if data is None or c.cost < data["cost"]:
-        graph.add_edge(c.u, c.v, cost=c.cost, family=c.family, path=c.path, tail=c.u)
+    if data is not None:
+        if c.cost >= data["cost"]:
+            return
+        graph.remove_edge(c.u, c.v)           # never updated in place: _fork shares the data dicts
+    graph.add_edge(c.u, c.v, cost=c.cost, family=c.family, path=c.path, tail=c.u)
+
+
+def _fork(graph: nx.Graph) -> nx.Graph:
+    """A copy of ``graph`` to add edges to, sharing its edge-data dicts (which :func:`_add` never changes).
+
+    networkx's ``copy`` rebuilds every data dict; here only the adjacency dicts are
+    copied, so the scene graph that a query starts from stays as it was.
+    """
+    out = nx.Graph()
+    out.graph.update(graph.graph)
+    out._node.update(graph._node)
+    out._adj.update((u, dict(nbrs)) for u, nbrs in graph._adj.items())
+    return out
 
 
 def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
@@ -237,7 +254,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     boundaries = [(j, scene.grown(j)) for j in range(len(scene.obstacles))]
     terminals = CandidatePool.joined([terminal_pool(name, q, boundaries, b) for name, q in (("I", q0), ("G", q1))]
                                      + [CandidatePool.of(direct_edges(q0, q1, b))])
-    graph = sg.graph.copy()
+    graph = _fork(sg.graph)
     first = _admit(graph, terminals, scene, b, q0, q1, math.inf, None)
     ub = first.cost
     t2 = time.perf_counter()
@@ -382,9 +399,14 @@ def _through_bound(pool: CandidatePool, q0, q1, b: float) -> np.ndarray:
     — is taken off.
     """
     q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
-    d = free_distance
     start, end = pool.start, pool.end
-    via = np.minimum(d(q0, start, b) + d(end, q1, b), d(q0, end, b) + d(start, q1, b))
+    n = len(pool)
+    # a shortest path leaves q_I at once and reaches q_G last: an edge at either runs in one direction only
+    at_start = np.all(start == q0, axis=1)
+    at_goal = np.all(start == q1, axis=1)
+    d = free_distance(np.concatenate([end, q0[None].repeat(n, 0), q0[None].repeat(n, 0), start]),
+                      np.concatenate([q1[None].repeat(n, 0), end, start, q1[None].repeat(n, 0)]), b).reshape(4, n)
+    via = np.where(at_start, d[0], np.where(at_goal, d[1], np.minimum(d[2] + d[0], d[1] + d[3])))
     return pool.cost + via - 1e-3 * math.sqrt(b)
 
 

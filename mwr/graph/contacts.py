@@ -9,8 +9,9 @@ makes the whole path loose") assumes a continuous costate, which such a contact 
 
 For a terminal q and each primitive that moves the centre — the swings about either
 wheel in both senses and the straight in both gears — the first contact with ∂P_j is
-the first root of m_j along the motion (bracketed on 256 samples, refined by Brent to
-1e-14; a motion that only grazes ∂P without entering it is not detected). From the
+the first root of m_j along the motion (bracketed on 256 samples, refined by false
+position to |m_j| ≤ 1e-14·(1 + |q|); a motion that only grazes ∂P without entering it
+is not detected). From the
 contact point p three continuations are generated:
 
 * rotate to a tangent heading of ∂P_j (either class, the shorter way) and stop at that
@@ -35,53 +36,82 @@ from ..geometry.boundary import GrownBoundary
 from ..path import Path, Segment, wrap_angle
 from ..reeds_shepp import candidate_costs, candidate_path, free_paths
 from .edges import Candidate, Vertex
-from .jumps import _brent_min, _costs_of
+from .jumps import _amounts_of, _costs_of, _illinois, _lowest, refine_minima
 
 __all__ = ["first_contacts", "contact_edges"]
 
 _SAMPLES = 256
 
 
-def _first_root(f, grid: np.ndarray):
-    """First parameter of ``grid`` after which f (vectorised) changes sign from > 0 to ≤ 0, refined."""
-    v = f(grid)
-    hit = np.nonzero((v[:-1] > 0) & (v[1:] <= 0))[0]
-    if not len(hit):
-        return None
-    i = int(hit[0])
-    lo, hi = sorted((float(grid[i]), float(grid[i + 1])))
-    return brentq(lambda x: float(f(np.array([x]))[0]), lo, hi, xtol=1e-14, rtol=1e-15)
-
-
 def first_contacts(q, bj: GrownBoundary, b: float) -> list[Segment]:
-    """Segments from q that end where the robot first touches ∂P_j (module docstring)."""
+    """Segments from q that end where the robot first touches ∂P_j (module docstring).
+
+    The motions are the swings about the left and the right wheel (centre moving CCW,
+    then CW, about the pivot) and the straight forwards and backwards, in that order. A
+    swing whose pivot w has m_j(w) > b cannot reach ∂P_j (its centre stays at distance b
+    from w), nor a straight whose line misses P_j (a support-function test): those are
+    not sampled. The others are sampled together (one signed-distance call), and the
+    first sign change of each is refined by :func:`~mwr.graph.jumps._illinois` to
+    |m| ≤ 1e-14·(1 + |q|∞) or a bracket of 4 ulp.
+    """
     x, y, th = (float(v) for v in q)
-    out = []
+    p = np.array([x, y])
     n = np.array([-math.sin(th), math.cos(th)])
-    for kind, side in (("L", 1.0), ("R", -1.0)):
-        w = np.array([x, y]) + side * b * n
-        phi0 = math.atan2(y - w[1], x - w[0])
-
-        def m(phi, w=w):
-            return bj.signed_distance(w + b * np.column_stack([np.cos(phi), np.sin(phi)]))
-
-        for sense in (1.0, -1.0):                      # centre moving CCW or CW about the pivot
-            grid = phi0 + sense * np.linspace(0.0, 2.0 * math.pi, _SAMPLES + 1)[1:]
-            grid = np.r_[phi0 + sense * 1e-12, grid]
-            root = _first_root(m, grid)
-            if root is None:
-                continue
-            turn = root - phi0                         # CCW about a left pivot is forward
-            out.append(Segment(kind, turn if kind == "L" else -turn))
     u = np.array([math.cos(th), math.sin(th)])
-    far = float(np.max(np.hypot(*(bj.point(np.linspace(0, bj.length, 64)) - np.array([x, y])).T)))
-    for gear in (1.0, -1.0):
-        def m(t, gear=gear):
-            return bj.signed_distance(np.array([x, y]) + np.outer(gear * t, u))
+    motions = []                                   # (kind, pivot or None, sign, parameter grid)
+    for kind, side in (("L", 1.0), ("R", -1.0)):
+        w = p + side * b * n
+        if float(bj.signed_distance(w)) > b:
+            continue
+        phi0 = math.atan2(y - w[1], x - w[0])
+        for sense in (1.0, -1.0):                      # centre moving CCW or CW about the pivot
+            grid = np.r_[phi0 + sense * 1e-12, phi0 + sense * np.linspace(0.0, 2.0 * math.pi, _SAMPLES + 1)[1:]]
+            motions.append((kind, w, phi0, grid))
+    h_plus = float(bj.shape.support(th + 0.5 * math.pi)) + bj.r      # P_j's extent along ±n
+    h_minus = float(bj.shape.support(th - 0.5 * math.pi)) + bj.r
+    if n @ p <= h_plus and -(n @ p) <= h_minus:
+        far = float(np.max(np.hypot(*(bj.point(np.linspace(0, bj.length, 64)) - p).T)))
+        for gear in (1.0, -1.0):
+            motions.append(("S", None, gear, np.linspace(0.0, far, _SAMPLES + 1) + 1e-12))
+    if not motions:
+        return []
 
-        t = _first_root(m, np.linspace(0.0, far, _SAMPLES + 1) + 1e-12)
-        if t is not None:
-            out.append(Segment("S", gear * t))
+    def points(t, k):
+        out = np.empty((len(t), 2))
+        for m in np.unique(k):
+            at = k == m
+            kind, w, c, _ = motions[m]
+            if kind == "S":
+                out[at] = p + np.outer(c * t[at], u)
+            else:
+                out[at] = w + b * np.column_stack([np.cos(t[at]), np.sin(t[at])])
+        return out
+
+    grids = np.array([g for *_, g in motions])
+    k_all = np.repeat(np.arange(len(motions)), grids.shape[1])
+    v = bj.signed_distance(points(grids.ravel(), k_all)).reshape(grids.shape)
+    cross = (v[:, :-1] > 0) & (v[:, 1:] <= 0)
+    have = np.nonzero(cross.any(axis=1))[0]
+    if not len(have):
+        return []
+    i = np.argmax(cross[have], axis=1)
+    a, z = grids[have, i], grids[have, i + 1]
+    fa, fz = v[have, i], v[have, i + 1]
+    up = a < z                                     # the CW swings run down in angle
+    lo, hi, flo, fhi = np.where(up, a, z), np.where(up, z, a), np.where(up, fa, fz), np.where(up, fz, fa)
+
+    def f(t, rows):
+        return bj.signed_distance(points(t, have[rows]))
+
+    root, _ = _illinois(f, lo, hi, flo, fhi, zero=1e-14 * (1.0 + float(np.max(np.abs(p)))))
+    out = []
+    for m, t in zip(have, root):
+        kind, w, c, _ = motions[m]
+        if kind == "S":
+            out.append(Segment("S", c * float(t)))
+        else:
+            turn = float(t) - c                        # CCW about a left pivot is forward
+            out.append(Segment(kind, turn if kind == "L" else -turn))
     return out
 
 
@@ -139,10 +169,13 @@ def _tangent_swings(q, k: int, bk: GrownBoundary, b: float) -> list[tuple[Path, 
     the roots on the circle |w − p| = b, bracketed on 256 samples and refined by Brent to
     1e-14. For each pivot, both wheels and both senses round the pivot to the tangency
     point T are built (the collision check keeps the free ones); the vertex is T with
-    its tangent class. The rotation is the shorter way round.
+    its tangent class. The rotation is the shorter way round. Where m_k(p) > 2b no pivot
+    qualifies, and nothing is sampled.
     """
     x, y, th = (float(v) for v in q)
     p = np.array([x, y])
+    if float(bk.signed_distance(p)) > 2.0 * b:      # then m_k(w) > b on the whole circle |w − p| = b
+        return []
     ang = np.linspace(0.0, 2.0 * math.pi, _SAMPLES + 1)
 
     def m(a):
@@ -180,7 +213,8 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
 
     ``g_w(δ) = b|δ| + F_w((x, y, θ + δ), target)`` for each of the 44 candidates w,
     bracketed on n values of δ ∈ [−π, π) (grid values ≤ ``bound`` only) and refined by
-    Brent's method (mwr.graph.jumps) to a bracket of 1e-12. Where the optimum of a tail is
+    :func:`~mwr.graph.jumps.refine_minima` to 1e-12 (Brent's method; minima on a kink —
+    a vanishing segment of w, or δ = 0 — solved directly). Where the optimum of a tail is
     constrained instead (it grazes an obstacle), :func:`_tangent_swings` builds it.
     """
     x, y, th = (float(v) for v in q)
@@ -207,7 +241,22 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
     i, w = np.nonzero((cost[1:-1] < cost[:-2]) & (cost[1:-1] <= cost[2:]) & (cost[1:-1] <= bound))
     i = i + 1
     if len(i):
-        star = _brent_min(lambda z, rows: _costs_of(w[rows], target, configs(z), b) + b * np.abs(z),
-                          d[i] - h, d[i] + h, 1e-12)
+        def g(z, rows):
+            return _costs_of(w[rows], target, configs(z), b) + b * np.abs(z)
+
+        def amounts(z, rows):
+            return _amounts_of(w[rows], target, configs(z), b)
+
+        star, _ = refine_minima(g, amounts, d[i] - h, d[i] + h, 1e-12, _no_rotation)
         result += build(star, w)
     return result
+
+
+def _no_rotation(g, rows, a, z, tol):
+    """The kink of b|δ| at δ = 0 where a bracket holds it: the ``corners`` of :func:`~mwr.graph.jumps.refine_minima`."""
+    inside = (a < 0.0) & (z > 0.0)
+    accept = np.zeros(len(rows), dtype=bool)
+    k = np.nonzero(inside)[0]
+    if k.size:
+        accept[k[_lowest(g, rows[k], np.zeros(k.size), a[k], z[k], tol[k])]] = True
+    return accept, np.zeros(len(rows))

@@ -100,7 +100,7 @@ _N_SEGMENTS = np.array([len(cand.kinds) for cand in CANDIDATES], dtype=int)
 
 def _illinois(f, lo: np.ndarray, hi: np.ndarray, flo: np.ndarray, fhi: np.ndarray,
               zero: float = 1e-14) -> tuple[np.ndarray, np.ndarray]:
-    """Roots of f in brackets [lo, hi] with f(lo)·f(hi) < 0: the Illinois variant of false position, vectorised.
+    """Roots of f in brackets [lo, hi] (lo < hi) with f(lo)·f(hi) < 0: the Illinois variant of false position, vectorised.
 
     ``f(x, rows)`` evaluates the rows ``rows`` at ``x``. A row stops where |f| ≤ ``zero``
     (f is a segment amount of order one here: that is a zero to rounding, and the path
@@ -197,6 +197,36 @@ def _kink_minima(g, amounts, rows, a, z, tol):
     return accept, root
 
 
+def refine_minima(g, amounts, lo: np.ndarray, hi: np.ndarray, tol, corners=None) -> tuple[np.ndarray, np.ndarray]:
+    """Local minimisers of g in each bracket [lo, hi], where g is smooth or has V-shaped kinks.
+
+    ``g(x, rows)`` is the objective and ``amounts(x, rows)`` the (m, 5) segment amounts of
+    the RS word it is the cost of. Brent's method (:func:`_brent_min`) runs for
+    ``_KINK_AFTER`` steps; the rows still running then are mostly minima on a kink, where
+    the parabolic steps do not help and golden section would need ~30 more steps: they
+    are solved as the zero of a vanishing segment (:func:`_kink_minima`), else at a point
+    given by ``corners(g, rows, a, z, tol) -> (accepted, points)`` (other kinks the caller
+    knows), and only the rest by Brent to ``tol``. Returns (minimisers, on a kink).
+    """
+    tol = np.broadcast_to(np.asarray(tol, dtype=float), np.shape(lo))
+    star, a, z, running = _brent_min(g, lo, hi, tol, iterations=_KINK_AFTER, bracket=True)
+    slow = np.nonzero(running)[0]
+    on_kink = np.zeros(len(star), dtype=bool)
+    if slow.size:
+        accept, root = _kink_minima(g, amounts, slow, a[slow], z[slow], tol[slow])
+        star[slow[accept]] = root[accept]
+        on_kink[slow[accept]] = True
+        rest = slow[~accept]
+        if rest.size and corners is not None:
+            accept, point = corners(g, rest, a[rest], z[rest], tol[rest])
+            star[rest[accept]] = point[accept]
+            on_kink[rest[accept]] = True
+            rest = rest[~accept]
+        if rest.size:
+            star[rest] = _brent_min(lambda x, rows: g(x, rest[rows]), a[rest], z[rest], tol[rest])
+    return star, on_kink
+
+
 def _lowest(g, rows, x, a, z, tol) -> np.ndarray:
     """Whether g(x) is no larger than g at ±``tol`` and ±a tenth of the bracket [a, z] from x, to rounding.
 
@@ -214,7 +244,8 @@ def _junction_minima(g, rows, a, z, tol, boundaries, which):
 
     F_w depends on the heading τ(s), so its derivative jumps with τ' = κ where a flat of
     ∂P meets an arc: g can have a V-shaped minimum exactly there. The junction is taken
-    where it lies in the bracket and passes :func:`_lowest`. Returns (accepted mask, points).
+    where it lies in the bracket and passes :func:`_lowest`. Returns (accepted mask, points);
+    the ``corners`` of :func:`refine_minima` for the jump points.
     """
     point = np.full(len(rows), np.nan)
     for k in np.unique(which[rows]):
@@ -427,24 +458,8 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
     def amounts(x, rows):
         return _amounts_of(w[rows], q[rows], _configs(boundaries, which[rows], x, c[rows]), b)
 
-    # Brent for a few steps; rows still running then are mostly minima on a kink of F_w, where
-    # the parabolic steps do not help: those are solved as the zero of the vanishing segment,
-    # or put on the junction of ∂P's pieces inside the bracket
-    star, a, z, running = _brent_min(g_rows, base - h, base + h, tol, iterations=_KINK_AFTER, bracket=True)
-    slow = np.nonzero(running)[0]
-    on_kink = np.zeros(len(star), dtype=bool)
-    if slow.size:
-        accept, root = _kink_minima(g_rows, amounts, slow, a[slow], z[slow], tol[slow])
-        star[slow[accept]] = root[accept]
-        on_kink[slow[accept]] = True
-        rest = slow[~accept]
-        if rest.size:
-            accept, point = _junction_minima(g_rows, rest, a[rest], z[rest], tol[rest], boundaries, which)
-            star[rest[accept]] = point[accept]
-            on_kink[rest[accept]] = True
-            rest = rest[~accept]
-        if rest.size:
-            star[rest] = _brent_min(lambda x, rows: g_rows(x, rest[rows]), a[rest], z[rest], tol[rest])
+    star, on_kink = refine_minima(g_rows, amounts, base - h, base + h, tol,
+                                  lambda g, rows, a, z, t: _junction_minima(g, rows, a, z, t, boundaries, which))
     star = _snap_kinks(star, w, q, boundaries, which, c, b, h, lengths, skip=on_kink)
     eps = 1e-7 * (1.0 + lengths)
     three = g_rows(np.r_[star, star + eps, star - eps], np.tile(np.arange(len(star)), 3)).reshape(3, -1)
