@@ -35,6 +35,7 @@ or leave a boundary arc by a loose piece break it, and the OCP agrees with them
 
 from __future__ import annotations
 
+import heapq
 import math
 import time
 from dataclasses import dataclass, field
@@ -52,7 +53,7 @@ from .graph.edges import (Candidate, CandidatePool, Vertex, all_pair_edges, boun
                           direct_edges, scene_free, terminal_pool)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
-from .graph.jumps import _grid_poses, jump_edges
+from .graph.jumps import _grid_poses, jump_pool
 from .graph.touches import split_at_touches, touch_edges
 from .path import Path, Segment, wrap_angle
 from .reeds_shepp import free_distance
@@ -274,7 +275,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
             contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
                                       boundaries=boundaries)
     grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
-    jumps = CandidatePool.of(jump_edges(tasks, b, bound=ub + 1e-9, cache=grid) + contacts)
+    jumps = CandidatePool.joined([jump_pool(tasks, b, bound=ub + 1e-9, cache=grid), CandidatePool.of(contacts)])
     second = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes)
     # E9 touches (mwr.graph.touches) against the second search's cost
     ub2 = second.cost
@@ -453,12 +454,37 @@ def _goal_last(c: Candidate) -> Candidate:
 
 
 def _shortest(graph: nx.Graph) -> tuple[float, list | None]:
-    """(cost, nodes) of the shortest I → G path (Dijkstra), (inf, None) when there is none."""
-    try:
-        cost, nodes = nx.single_source_dijkstra(graph, "I", "G", weight="cost")
-    except nx.NetworkXNoPath:
+    """(cost, nodes) of the shortest I → G path (Dijkstra with a binary heap), (inf, None) when there is none.
+
+    Written out rather than ``nx.single_source_dijkstra``: the query searches its graph
+    several times, and the plain loop over the adjacency dicts takes half the time.
+    """
+    adj = graph._adj
+    if "I" not in adj or "G" not in adj:
         return math.inf, None
-    return float(cost), nodes
+    dist = {"I": 0.0}
+    prev: dict = {}
+    done = set()
+    heap = [(0.0, 0, "I")]
+    tick = 1
+    while heap:
+        d, _, u = heapq.heappop(heap)
+        if u in done:
+            continue
+        if u == "G":
+            nodes = ["G"]
+            while nodes[-1] != "I":
+                nodes.append(prev[nodes[-1]])
+            return float(d), nodes[::-1]
+        done.add(u)
+        for v, data in adj[u].items():
+            nd = d + data["cost"]
+            if v not in done and nd < dist.get(v, math.inf):
+                dist[v] = nd
+                prev[v] = u
+                heapq.heappush(heap, (nd, tick, v))
+                tick += 1
+    return math.inf, None
 
 
 def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:

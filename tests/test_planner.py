@@ -98,3 +98,25 @@ def test_queries_leave_the_scene_graph_and_each_other_unchanged():
     fresh = [plan(scenes.load("mixed_shapes"), a, z).cost for a, z in queries]
     np.testing.assert_allclose(costs, fresh, rtol=1e-12)
     assert costs[0] == pytest.approx(costs[1], rel=1e-9)            # time reversal
+
+
+def test_the_planners_dijkstra_agrees_with_networkx():
+    import networkx as nx
+
+    from mwr.planner import _shortest
+    rng = np.random.default_rng(5)
+    for trial in range(40):
+        n = int(rng.integers(3, 60))
+        g = nx.gnm_random_graph(n, int(rng.integers(n, 4 * n)), seed=int(rng.integers(1 << 30)))
+        g = nx.relabel_nodes(g, {0: "I", 1: "G"})
+        for u, v in g.edges:
+            g.edges[u, v]["cost"] = float(rng.choice([rng.uniform(0, 3), 1.0]))   # ties on purpose
+        cost, nodes = _shortest(g)
+        try:
+            want = nx.dijkstra_path_length(g, "I", "G", weight="cost")
+        except nx.NetworkXNoPath:
+            assert cost == float("inf") and nodes is None
+            continue
+        assert cost == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert nodes[0] == "I" and nodes[-1] == "G"
+        assert sum(g.edges[a, z]["cost"] for a, z in zip(nodes, nodes[1:])) == pytest.approx(cost, rel=1e-12, abs=1e-12)

@@ -36,12 +36,14 @@ import numpy as np
 
 from ..geometry.boundary import GrownBoundary
 from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, to_local
-from .edges import Candidate, Vertex
+from .edges import Candidate, CandidatePool, Vertex
 from .geodesic import geodesic_to_boundary
 
-__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "grid_costs"]
+__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "jump_pool", "grid_costs",
+           "refine_minima"]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+_EPS = float(np.finfo(float).eps)
 _KINK_AFTER = 12          # Brent steps before the rows still running are tried as minima on a kink
 
 
@@ -297,7 +299,9 @@ def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200,
 
     ``f(x, rows)`` evaluates the rows ``rows`` at the points ``x`` (NaN = +∞). A row stops
     when its bracket is below ``tol`` (a number or one per row); rows still running are
-    the only ones evaluated, so late iterations are cheap. Returns the best point found
+    the only ones evaluated, so late iterations are cheap. A row also stops where its
+    three best points are distinct and their values agree to 16 ulp: f is flat there to
+    rounding, and the minimum value is known. Returns the best point found
     in each bracket (a local minimiser to ``tol`` where f is unimodal there). With
     ``bracket``, returns ``(x, a, z, running)``: also the current brackets and which rows
     had not converged after ``iterations`` steps.
@@ -322,6 +326,13 @@ def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200,
         t1 = tol1[act]
         t2 = 2.0 * t1
         run = np.abs(x[act] - xm) > t2 - 0.5 * (z[act] - a[act])
+        # flat to rounding: three distinct best points whose values agree to 16 ulp
+        fxa = fx[act]
+        with np.errstate(invalid="ignore"):
+            flat = ((w[act] != x[act]) & (v[act] != x[act]) & (v[act] != w[act]) & np.isfinite(fxa)
+                    & (np.abs(fw[act] - fxa) <= 16 * _EPS * (1.0 + np.abs(fxa)))
+                    & (np.abs(fv[act] - fxa) <= 16 * _EPS * (1.0 + np.abs(fxa))))
+        run &= ~flat
         act, xm, t1, t2 = act[run], xm[run], t1[run], t2[run]
         if act.size == 0:
             break
@@ -422,6 +433,17 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
     per word per step), which is what makes a query fast with many obstacles.
     ``cache`` keeps the grid costs for :func:`~mwr.graph.touches.touch_edges`.
     """
+    pool = jump_pool(tasks, b, bound=bound, cache=cache)
+    return pool.build(np.arange(len(pool)))
+
+
+def jump_pool(tasks, b: float, *, bound: float = math.inf, cache: dict | None = None) -> CandidatePool:
+    """:func:`jump_edges` as a :class:`~mwr.graph.edges.CandidatePool`: the paths are built on demand.
+
+    The costs come from the word's amounts at the jump point (the same formulas, in
+    numpy), and duplicates — the same motion to the same vertex from the same task —
+    are merged on them, as the paths would be.
+    """
     boundaries, slot = [], {}
     for _, _, j, bj, _ in tasks:
         if id(bj) not in slot:
@@ -446,7 +468,7 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
                     rows.append((np.full(len(i), t), np.full(len(i), slot[id(bj)]), np.full(len(i), c),
                                  np.full(len(i), sigma), s[i], w, np.full(len(i), h)))
     if not rows:
-        return []
+        return CandidatePool.of([])
     task, which, c, sigma, base, w, h = (np.concatenate(col) for col in zip(*rows))
     q = np.array([tasks[t][1] for t in task], dtype=float)
     lengths = np.array([boundaries[k].length for k in which])
@@ -466,18 +488,40 @@ def jump_edges(tasks, b: float, *, bound: float = math.inf, cache: dict | None =
     g0 = three[0]
     jump = np.maximum(np.abs(three[1] - g0), np.abs(three[2] - g0))
     inside = (np.abs(star - base) < h - 2 * tol) & np.isfinite(g0) & (jump < 1e3 * eps)
-    found: dict = {}
     keep = np.nonzero(inside)[0]
     s_end = np.mod(star[keep], lengths[keep])
     ends = _configs(boundaries, which[keep], s_end, c[keep])
-    for k, sk, cfg in zip(keep, s_end, ends):
-        name, qk, j, bj, _ = tasks[task[k]]
-        sk = float(sk)
-        ck = int(c[k])
-        path = candidate_path(int(w[k]), qk, cfg, b).simplified(tol=1e-12 * b)
-        key = (int(task[k]), ck, round(sk * 1e6 / b), tuple((sg.kind, round(sg.amount * 1e6))
-                                                           for sg in path.segments if abs(sg.amount) > 1e-9))
+    amounts = _amounts_of(w[keep], q[keep], ends, b)
+    cost = b * np.where(np.isnan(amounts), 0.0, np.abs(amounts)).sum(axis=1)
+    found: dict = {}                 # one candidate per (task, class, position, motion): the cheapest
+    for i, k in enumerate(keep):
+        key = (int(task[k]), int(c[k]), round(float(s_end[i]) * 1e6 / b),
+               _motion_key(CANDIDATES[int(w[k])].kinds, amounts[i], b))
         old = found.get(key)
-        if old is None or path.cost < old.cost:
-            found[key] = Candidate(name, Vertex(j, round(sk, 12), ck), path, "E5")
-    return list(found.values())
+        if old is None or cost[i] < cost[old]:
+            found[key] = i
+    chosen = np.array(list(found.values()), dtype=int)
+
+    def build(sel):
+        out = []
+        for i in chosen[np.asarray(sel, dtype=int)]:
+            k = keep[i]
+            name, qk, j, _, _ = tasks[task[k]]
+            path = candidate_path(int(w[k]), qk, ends[i], b).simplified(tol=1e-12 * b)
+            out.append(Candidate(name, Vertex(j, round(float(s_end[i]), 12), int(c[k])), path, "E5"))
+        return out
+    return CandidatePool(q[keep[chosen]], ends[chosen], cost[chosen], np.full(len(chosen), "E5", dtype=object), build)
+
+
+def _motion_key(kinds: str, amounts: np.ndarray, b: float) -> tuple:
+    """The segments of the word's path after ``Path.simplified(tol=1e-12·b)``, rounded (those above 1e-9)."""
+    segs: list = []
+    for kind, a in zip(kinds, amounts):
+        amount = float(a) * (b if kind == "S" else 1.0)
+        if abs(amount) <= 1e-12 * b:
+            continue
+        if segs and segs[-1][0] == kind and (segs[-1][1] >= 0) == (amount >= 0):
+            segs[-1][1] += amount
+        else:
+            segs.append([kind, amount])
+    return tuple((kind, round(a * 1e6)) for kind, a in segs if abs(a) > 1e-9)
