@@ -413,7 +413,7 @@ def segments_clearance(starts, kinds, amounts, b, obstacles, r: float) -> np.nda
 
 
 def batch_clearance(starts, kinds, amounts, b, obstacles, r: float, *, tol: float = FREE_TOL,
-                    contact: bool = True, timings: dict | None = None) -> BatchClearance:
+                    contact: bool = True, exact_min: bool = True, timings: dict | None = None) -> BatchClearance:
     """Clearance results for N segments at once (see :func:`segments_clearance`).
 
     Parameters
@@ -424,6 +424,13 @@ def batch_clearance(starts, kinds, amounts, b, obstacles, r: float, *, tol: floa
         ``free`` is ``min_clearance >= -tol``.
     contact : bool
         Also compute first contacts (default True); without, ``first_contact`` is NaN.
+    exact_min : bool
+        Certify ``min_clearance`` to ``MIN_TOL`` (default True). With False (and
+        ``contact=False``) only ``free`` is certified: the branch and bound of smooth
+        shapes drops a segment's intervals once their lower bound is ≥ −``tol`` (they
+        cannot make it collide) or once a point below −``tol`` is found (it collides);
+        ``min_clearance`` is then an upper bound of the minimum, ≥ −``tol`` exactly
+        when the segment is free. The planner's collision checks use this.
     timings : dict, optional
         If given, seconds spent are added to it per obstacle kind (``"disc"``,
         ``"polygon"``, ``"ellipse"``, ...) and under ``"setup"``.
@@ -461,7 +468,9 @@ def batch_clearance(starts, kinds, amounts, b, obstacles, r: float, *, tol: floa
     tr = {k: v[order] for k, v in tr.items()}
     if timings is not None:
         timings["setup"] = timings.get("setup", 0.0) + time.perf_counter() - t0
-    best, bf, bi, fc, ci = _solve(tr, obstacles, r, contact, timings)
+    if not exact_min and contact:
+        raise InvalidParameterError("exact_min", "False needs contact=False (first contacts need the exact minimum)")
+    best, bf, bi, fc, ci = _solve(tr, obstacles, r, contact, timings, None if exact_min else r - tol)
     inv = np.empty(n, dtype=int)
     inv[order] = np.arange(n)
     best, bf, bi, fc, ci = best[inv], bf[inv], bi[inv], fc[inv], ci[inv]
@@ -1286,8 +1295,12 @@ def _split_points(fa, fb, sa, sb, ca, cb, farg, level: int):
     return np.where((sa < 0) & (sb > 0), x, fallback)
 
 
-def _bb_min(ev: _Smooth, R: dict, cap: np.ndarray, tol: float = MIN_TOL):
-    """Certified minimum of sd along each trace of R (to ``tol``), or a value ≥ cap − tol when it cannot beat cap."""
+def _bb_min(ev: _Smooth, R: dict, cap: np.ndarray, tol: float = MIN_TOL, stop: float | None = None):
+    """Certified minimum of sd along each trace of R (to ``tol``), or a value ≥ cap − tol when it cannot beat cap.
+
+    With ``stop``, a trace is finished as soon as a value below ``stop`` is found (the
+    value returned is then that one, not the minimum).
+    """
     m = len(cap)
     row, f = _initial_nodes(R, R["fmax"])
     g, th, ell = _eval_nodes(ev, R, row, f)
@@ -1307,6 +1320,8 @@ def _bb_min(ev: _Smooth, R: dict, cap: np.ndarray, tol: float = MIN_TOL):
             break
         lbv, farg = _lower_bound(R, r_, fa, fb, ga, gb, la, lb, ta, tb, ev.shape, want_arg=True)
         keep = lbv < np.minimum(ub, cap)[r_] - tol
+        if stop is not None:
+            keep &= ub[r_] >= stop
         keep = _cap_live(r_, lbv, keep, m)
         if not np.any(keep):
             break
@@ -1433,7 +1448,12 @@ def _bounding(shape: ConvexShape, core=None):
     return c, outer, inner * (1 - 1e-9)
 
 
-def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dict | None):
+def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dict | None, decide=None):
+    """Per segment: (min distance to the obstacles, its fraction, obstacle, first contact, its obstacle).
+
+    With ``decide`` (a distance), only whether the minimum is below it is certified
+    (``exact_min=False`` of :func:`batch_clearance`).
+    """
     n = len(tr["kind"])
     best = np.full(n, np.inf)
     bf = np.zeros(n)
@@ -1507,6 +1527,13 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
         c, outer, inner, dist, frac = info[i]
         ev = smooth[i] = prepared[i][2]
         rows = np.nonzero(dist - outer <= cap)[0]
+        if decide is not None:
+            # cap ≥ the minimum over the obstacles so far: rows with cap below the threshold collide
+            # already (best takes cap, an upper bound of the minimum), whatever this obstacle gives
+            done = rows[cap[rows] < decide]
+            low = cap[done] < best[done]
+            best[done[low]] = cap[done[low]]
+            rows = rows[cap[rows] >= decide]
         if rows.size:
             R = _take(tr, rows)
             pt = R["kind"] == _POINT
@@ -1516,7 +1543,10 @@ def _solve(tr: dict, obstacles: list, r: float, want_contact: bool, timings: dic
                 val[pt] = ev.evaluate(R["p0"][pt])[0]
             mv = ~pt
             if np.any(mv):
-                val[mv], fr[mv] = _bb_min(ev, _take(R, mv), cap[rows[mv]])
+                if decide is None:
+                    val[mv], fr[mv] = _bb_min(ev, _take(R, mv), cap[rows[mv]])
+                else:
+                    val[mv], fr[mv] = _bb_min(ev, _take(R, mv), np.minimum(cap[rows[mv]], decide), stop=decide)
             update(rows, val, fr, i)
         clock(ob, t)
 

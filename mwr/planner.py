@@ -149,7 +149,7 @@ def _paths_free(paths: list[Path], scene: Scene) -> np.ndarray:
     free = np.ones(len(paths), dtype=bool)
     if starts and scene.obstacles:
         res = batch_clearance(np.array(starts), kinds, np.array(amounts), scene.robot.b, scene.obstacles,
-                              scene.robot.r, contact=False)
+                              scene.robot.r, contact=False, exact_min=False)
         bad = np.asarray(owner)[~res.free]
         free[bad] = False
     return free
@@ -177,7 +177,8 @@ def build_graph(scene: Scene) -> SceneGraph:
     t1 = time.perf_counter()
 
     def check(starts, kinds, amounts):
-        return batch_clearance(starts, kinds, amounts, b, scene.obstacles, scene.robot.r, contact=False).free
+        return batch_clearance(starts, kinds, amounts, b, scene.obstacles, scene.robot.r, contact=False,
+                               exact_min=False).free
     # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
     free1, free3, chosen = scene_free(e1, e3, e2_groups, check)
     keep = [c for c, ok in zip(e1, free1) if ok]

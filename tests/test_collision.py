@@ -45,7 +45,7 @@ import shapely
 
 import mwr.geometry as geo
 from mwr import Path, Segment
-from mwr.collision import (BatchClearance, batch_clearance, is_free, path_clearance, segment_clearance,
+from mwr.collision import (FREE_TOL, BatchClearance, batch_clearance, is_free, path_clearance, segment_clearance,
                            segments_clearance)
 from mwr.errors import InvalidConfigurationError, InvalidInputError, InvalidParameterError
 
@@ -679,3 +679,37 @@ def test_closed_form_examples():
     assert np.hypot(*(arc[0] - (0.75, -0.6))) == pytest.approx(0.3, abs=1e-12)
     assert c.min_clearance == pytest.approx(math.hypot(0.75, -0.1) - 0.5 - 0.3, abs=1e-12)
     assert math.atan2(arc[1][1] + 0.5, arc[1][0]) == pytest.approx(math.atan2(-0.1, 0.75), abs=1e-9)
+
+
+def test_free_only_mode_decides_like_the_exact_minimum(dense_results):
+    """exact_min=False certifies only ``free``: the same decisions as the exact minimum (outside a 1e-12 band),
+    on the random segments and on the planner's own candidates, which end tangent to ∂P (clearance 0 there)."""
+    from mwr.graph.edges import terminal_pool
+    from mwr.graph.jumps import jump_pool
+    from mwr.scenes.generate import random_scene
+
+    checked = grazing = 0
+    for rows in dense_results.values():
+        for shape, r, q, kinds, amount, b, res, chk, _ in rows:
+            fast = batch_clearance(q, kinds, amount, b, [shape], r, contact=False, exact_min=False)
+            clear = np.abs(res.min_clearance + FREE_TOL) > 1e-12
+            np.testing.assert_array_equal(fast.free[clear], res.free[clear], err_msg=repr(shape))
+            assert np.all(fast.min_clearance >= res.min_clearance - 1e-12)      # an upper bound of the minimum
+            checked += int(clear.sum())
+    for seed in (0, 9):
+        sc = random_scene(seed, 10)
+        b, obs = sc.robot.b, [(j, sc.grown(j)) for j in range(len(sc.obstacles))]
+        pools = [terminal_pool("I", sc.start, obs, b), terminal_pool("G", sc.goal, obs, b),
+                 jump_pool([("I", sc.start, j, g, sc.goal) for j, g in obs], b)]
+        segs = [(q, s) for pool in pools for c in pool.build(np.arange(len(pool)))
+                for q, s in zip(c.path.junctions, c.path.segments)]
+        q = np.array([a for a, _ in segs])
+        kinds, amount = [s.kind for _, s in segs], np.array([s.amount for _, s in segs])
+        exact = batch_clearance(q, kinds, amount, b, sc.obstacles, sc.robot.r, contact=False)
+        fast = batch_clearance(q, kinds, amount, b, sc.obstacles, sc.robot.r, contact=False, exact_min=False)
+        clear = np.abs(exact.min_clearance + FREE_TOL) > 1e-12
+        np.testing.assert_array_equal(fast.free[clear], exact.free[clear])
+        grazing += int(np.sum(np.abs(exact.min_clearance) < 1e-9))
+    assert checked > 5000 and grazing > 50
+    with pytest.raises(InvalidParameterError, match="exact_min"):
+        batch_clearance(q[:1], kinds[:1], amount[:1], b, sc.obstacles, sc.robot.r, exact_min=False)
