@@ -147,12 +147,18 @@ def _paths_free(paths: list[Path], scene: Scene) -> np.ndarray:
                 amounts.append(seg.amount)
                 owner.append(i)
     free = np.ones(len(paths), dtype=bool)
-    if starts and scene.obstacles:
-        res = batch_clearance(np.array(starts), kinds, np.array(amounts), scene.robot.b, scene.obstacles,
-                              scene.robot.r, contact=False, exact_min=False)
-        bad = np.asarray(owner)[~res.free]
+    if starts:
+        bad = np.asarray(owner)[~_segments_free(np.array(starts), kinds, np.array(amounts), scene)]
         free[bad] = False
     return free
+
+
+def _segments_free(starts: np.ndarray, kinds, amounts: np.ndarray, scene: Scene) -> np.ndarray:
+    """Whether each primitive segment is free (the exact check, deciding only; ``exact_min=False``)."""
+    if not len(starts) or not scene.obstacles:
+        return np.ones(len(starts), dtype=bool)
+    return batch_clearance(starts, kinds, amounts, scene.robot.b, scene.obstacles, scene.robot.r, contact=False,
+                           exact_min=False).free
 
 
 _CACHE: dict = {}
@@ -281,7 +287,8 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     # E9 touches (mwr.graph.touches) against the second search's cost
     ub2 = second.cost
     near = [(j, scene.grown(j)) for j in range(len(scene.obstacles)) if touch_lb[j] <= ub2 + 1e-9]
-    touches = (touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene, cache=grid)
+    touches = (touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene, cache=grid,
+                           free_segments=lambda *rows: _segments_free(*rows, scene))
                if near else [])
     touches = CandidatePool.of(touches)
     third = _admit(graph, touches, scene, b, q0, q1, second.cost, second.nodes)

@@ -161,3 +161,40 @@ def test_tangents_of_a_circle_and_a_disc_closed_form():
     d = math.hypot(3.0, 1.0)
     assert sorted(t.length for t in ts if t.kind == "outer") == pytest.approx([math.sqrt(d * d - 0.5 ** 2)] * 2)
     assert sorted(t.length for t in ts if t.kind == "inner") == pytest.approx([math.sqrt(d * d - 1.5 ** 2)] * 2)
+
+
+def test_touch_pieces_checked_from_amounts_agree_with_their_paths():
+    """E9's grid pieces are checked without building paths (mwr.graph.touches._words_free): the same decisions
+    as candidate_path + the path check, False where the word does not exist."""
+    from mwr.graph.jumps import _grid_poses
+    from mwr.graph.touches import _words_free
+    from mwr.planner import _paths_free, _segments_free
+    from mwr.reeds_shepp import CANDIDATES, candidate_costs, candidate_path
+
+    rng = np.random.default_rng(3)
+    for scene in (random_scene(0, 10), mwr.scenes.load("mixed_shapes")):
+        b = scene.robot.b
+        g = scene.grown(int(rng.integers(len(scene.obstacles))))
+        _, pose = _grid_poses(g, b)
+        n = 300
+        at_end = rng.integers(len(pose), size=n)
+        ends = pose[at_end] + np.where(rng.random(n) < 0.5, 0.0, math.pi)[:, None] * [0, 0, 1]
+        # starts a little outside ∂P, a few grid steps away: short words along P, free or grazing other obstacles
+        near = pose[(at_end + rng.integers(-6, 7, size=n)) % len(pose)]
+        out = near[:, 2] - 0.5 * math.pi
+        starts = near + np.column_stack([0.3 * np.cos(out), 0.3 * np.sin(out), rng.normal(0, 0.3, n)])
+        words = rng.integers(len(CANDIDATES), size=n)
+        cheapest = np.nanargmin(np.where(np.isnan(c := candidate_costs(starts, ends, b)), np.inf, c), axis=1)
+        words[::2] = cheapest[::2]                # the cheapest word is often free
+        got = _words_free(words, starts, ends, b, lambda *rows: _segments_free(*rows, scene))
+        want = np.zeros(n, dtype=bool)
+        paths, at = [], []
+        for k in range(n):
+            try:
+                paths.append(candidate_path(int(words[k]), starts[k], ends[k], b))
+                at.append(k)
+            except ValueError:
+                pass
+        want[at] = _paths_free(paths, scene)
+        np.testing.assert_array_equal(got, want)
+        assert 0 < got.sum() < len(at)            # both outcomes occur

@@ -47,19 +47,21 @@ from scipy.optimize import minimize
 
 from ..collision import batch_clearance
 from ..path import Path, Segment
-from ..reeds_shepp import CANDIDATES, candidate_costs, candidate_path
+from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, to_local
 from .edges import Candidate, Vertex
 from .geodesic import geodesic_to_boundary
-from .jumps import _amounts_of, _costs_of, _golden_min, _grid_poses, boundary_configs, grid_costs
+from .jumps import _N_SEGMENTS, _amounts_of, _costs_of, _golden_min, _grid_poses, boundary_configs, grid_costs
 
 __all__ = ["touch_edges", "split_at_touches"]
 
 
 def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=None, max_pairs: int = 64,
-                max_refine: int = 12, cache: dict | None = None) -> list[Candidate]:
+                max_refine: int = 12, cache: dict | None = None, free_segments=None) -> list[Candidate]:
     """E9 candidates "I" → vertex → "G" through touches on the given (j, ∂P_j) (module docstring).
 
-    ``free_mask(paths)`` returns, per path, whether it is free by the exact check. Returns
+    ``free_mask(paths)`` returns, per path, whether it is free by the exact check;
+    ``free_segments(starts, kinds, amounts)``, if given, the same per segment, and the
+    grid pairs' pieces are then checked from their amounts without building paths. Returns
     pairs of candidates (start → vertex, goal → vertex), the second read from the goal
     like the other goal edges. With ``scene``, a touch fixed by a second contact is also
     relaxed into three pieces through both touches (:func:`_two_touches`). ``cache``: the
@@ -121,16 +123,24 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     for _, j, _, c, _, w, v, _, i in rows:
         keys.setdefault((0, j, c, i, w), None)
         keys.setdefault((1, j, c, i, v), None)
-    paths, order = [], []
-    for key in keys:
-        end, j, c, i, word = key
-        try:
-            paths.append(candidate_path(word, q0 if end == 0 else q1, tuple(grid_cfg[j, c][i]), b))
-            order.append(key)
-        except ValueError:
-            keys[key] = False
-    for key, ok in zip(order, free_mask(paths) if paths else []):
-        keys[key] = bool(ok)
+    if free_segments is not None:
+        order = list(keys)
+        starts = np.array([q0 if end == 0 else q1 for end, *_ in order])
+        ends = np.array([grid_cfg[j, c][i] for _, j, c, i, _ in order])
+        ok = _words_free(np.array([key[4] for key in order]), starts, ends, b, free_segments)
+        for key, f in zip(order, ok):
+            keys[key] = bool(f)
+    else:
+        paths, order = [], []
+        for key in keys:
+            end, j, c, i, word = key
+            try:
+                paths.append(candidate_path(word, q0 if end == 0 else q1, tuple(grid_cfg[j, c][i]), b))
+                order.append(key)
+            except ValueError:
+                keys[key] = False
+        for key, ok in zip(order, free_mask(paths) if paths else []):
+            keys[key] = bool(ok)
     free = [keys[(0, j, c, i, w)] and keys[(1, j, c, i, v)] for _, j, _, c, _, w, v, _, i in rows]
     good = [r for r, f in zip(rows, free) if f][:max_refine]
     if not good:
@@ -176,6 +186,53 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
     return out
 
 
+_TURN = {"S": 0.0, "P": 1.0, "L": 1.0, "R": -1.0}       # heading change per unit amount (mwr.path)
+_PIVOT = {"S": 0.0, "P": 0.0, "L": 1.0, "R": -1.0}      # signed pivot offset along n(θ), in units of b
+
+
+def _words_free(words: np.ndarray, starts: np.ndarray, ends: np.ndarray, b: float, free_segments) -> np.ndarray:
+    """Whether RS candidate ``words[k]`` from ``starts[k]`` to ``ends[k]`` is free (False where it does not exist).
+
+    The segment amounts come from :func:`~mwr.reeds_shepp.candidate_amounts` and the
+    junctions from the segment end formulas of :class:`mwr.path.Segment`, in numpy:
+    the segments of :func:`~mwr.reeds_shepp.candidate_path`, checked by one
+    ``free_segments`` call.
+    """
+    x, y, phi = to_local(starts, ends, b)
+    am = candidate_amounts(words, x, y, phi)
+    n_seg = _N_SEGMENTS[words]
+    exists = np.all(np.isfinite(am) | (np.arange(5)[None, :] >= n_seg[:, None]), axis=1)
+    q = starts.astype(float).copy()
+    rows, kinds, amounts, seg_starts = [], [], [], []
+    for col in range(5):
+        live = np.nonzero(exists & (n_seg > col))[0]
+        if not live.size:
+            break
+        kind = [CANDIDATES[w].kinds[col] for w in words[live]]
+        a = am[live, col] * np.array([b if k == "S" else 1.0 for k in kind])
+        seg_starts.append(q[live].copy())
+        rows.append(live)
+        kinds += kind
+        amounts.append(a)
+        turn = np.array([_TURN[k] for k in kind])
+        rho = np.array([_PIVOT[k] for k in kind]) * b
+        th = q[live, 2]
+        straight = turn == 0.0
+        d = turn * a
+        chord = 2.0 * np.sin(0.5 * d)
+        mid = th + 0.5 * d
+        q[live, 0] += np.where(straight, a * np.cos(th), rho * chord * np.cos(mid))
+        q[live, 1] += np.where(straight, a * np.sin(th), rho * chord * np.sin(mid))
+        q[live, 2] = th + d
+    free = exists.copy()
+    if rows:
+        owner = np.concatenate(rows)
+        ok = free_segments(np.concatenate(seg_starts), kinds, np.concatenate(amounts))
+        bad = owner[~ok]
+        free[bad] = False
+    return free
+
+
 def _outside(q, cfg: np.ndarray, c: int, b: float, pairs: np.ndarray) -> np.ndarray:
     """(n, 44) mask: on the (grid row, word) ``pairs``, whether the word from q arrives at the grid
     configuration from outside ∂P (False elsewhere).
@@ -191,13 +248,15 @@ def _outside(q, cfg: np.ndarray, c: int, b: float, pairs: np.ndarray) -> np.ndar
     if not i.size:
         return out
     amounts = _amounts_of(w, q, cfg[i], b)
-    n_seg = np.array([len(CANDIDATES[k].kinds) for k in w])
-    moving = (np.abs(amounts) > 1e-12) & (np.arange(5)[None, :] < n_seg[:, None])
+    moving = (np.abs(amounts) > 1e-12) & (np.arange(5)[None, :] < _N_SEGMENTS[w][:, None])
     last = np.where(moving.any(axis=1), 4 - np.argmax(moving[:, ::-1], axis=1), -1)
-    inner = "L" if c == 1 else "R"
-    kind = np.array([CANDIDATES[k].kinds[m] if m >= 0 else inner for k, m in zip(w, last)])
+    inner = ord("L" if c == 1 else "R")
+    kind = np.where(last >= 0, _KIND_TABLE[w, np.maximum(last, 0)], inner)
     out[i, w] = kind != inner
     return out
+
+
+_KIND_TABLE = np.array([[ord(k) for k in cand.kinds.ljust(5)] for cand in CANDIDATES])    # (44, 5) letter codes
 
 
 def _two_touches(q0, q1, j, g, c, x, w, pieces, b, free_mask, scene) -> list[Candidate]:
