@@ -260,18 +260,22 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     t1 = time.perf_counter()
 
     boundaries = [(j, scene.grown(j)) for j in range(len(scene.obstacles))]
-    terminals = CandidatePool.joined([terminal_pool(name, q, boundaries, b) for name, q in (("I", q0), ("G", q1))]
-                                     + [CandidatePool.of(direct_edges(q0, q1, b))])
     graph = _fork(sg.graph)
-    first = _admit(graph, terminals, scene, b, q0, q1, math.inf, None)
+    # a path touching P_j costs at least the length of its centre's trace through ∂P_j (_touch_bound):
+    # the E5 C S edges are built only for obstacles that a path cheaper than the free direct words can touch
+    touch_lb = [_touch_bound(g, b, q0, q1) for _, g in boundaries]
+    direct = CandidatePool.of(direct_edges(q0, q1, b))
+    first_direct = _admit(graph, direct, scene, b, q0, q1, math.inf, None)
+    reach = [(j, g) for j, g in boundaries if touch_lb[j] <= first_direct.cost + 1e-9]
+    terminals = CandidatePool.joined([terminal_pool(name, q, reach, b) for name, q in (("I", q0), ("G", q1))])
+    first = _admit(graph, terminals, scene, b, q0, q1, first_direct.cost, first_direct.nodes)
     ub = first.cost
     t2 = time.perf_counter()
 
     # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
-    # P_j can beat ub (its cost is at least the length of its centre's trace through ∂P_j, _touch_bound)
+    # P_j can beat ub
     contacts, tasks = [], []
     skipped = 0
-    touch_lb = [_touch_bound(scene.grown(j), b, q0, q1) for j in range(len(scene.obstacles))]
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
         if touch_lb[j] > ub + 1e-9:
@@ -295,13 +299,13 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     nodes = third.nodes
     t3 = time.perf_counter()
 
-    stages = (first, second, third)
+    stages = (first_direct, first, second, third)
     kept = [c for st in stages for c in st.kept]
     e4 = list(sg.boundary) + [c for st in stages for c in st.boundary]
     counts = dict(sg.counts)
     counts["E4"] = (len(e4), len(e4))
     for fam in ("E5", "E8", "E9", "E6", "E7"):
-        counts[fam] = (sum(int(np.sum(p.family == fam)) for p in (terminals, jumps, touches)),
+        counts[fam] = (sum(int(np.sum(p.family == fam)) for p in (direct, terminals, jumps, touches)),
                        sum(c.family == fam for c in kept))
     counts["unchecked"] = sum(st.unchecked for st in stages)
     counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
