@@ -235,12 +235,6 @@ class GrownBoundary:
 
     def normal_at(self, s) -> np.ndarray:
         """Outward normal angle θ(s) (continuous within a lap, in [n_start, n_start + 2π))."""
-        def normal(p, ds, s):
-            if p.kind == "arc":
-                return p.n0 + ds / p.radius
-            if p.kind == "flat":
-                return p.n0
-            return self._curve_theta(p, s)
         if np.ndim(s) == 0:
             return np.float64(self._scalar(s)[0])
         return self._normals_points(s)[0]
@@ -252,14 +246,6 @@ class GrownBoundary:
             return np.array([x, y])
         _, x, y = self._normals_points(s)
         return np.stack([x, y], axis=-1)
-        def point(p, ds, s):
-            if p.kind == "arc":
-                return np.asarray(p.center) + p.radius * unit(p.n0 + ds / p.radius)
-            if p.kind == "flat":
-                return np.asarray(p.center) + ds[:, None] * np.asarray(p.direction)
-            th = self._curve_theta(p, s)
-            return self.shape.support_point(th) + self.r * unit(th)
-        return self._per_piece(s, (2,), point)
 
     def pose(self, s) -> np.ndarray:
         """(..., 3): point and CCW tangent heading at s together (one inversion θ(s) on smooth pieces)."""
@@ -268,18 +254,6 @@ class GrownBoundary:
             return np.array([x, y, th + 0.5 * math.pi])
         th, x, y = self._normals_points(s)
         return np.stack([x, y, th + 0.5 * math.pi], axis=-1)
-        def pose(p, ds, s):
-            if p.kind == "arc":
-                th = p.n0 + ds / p.radius
-                xy = np.asarray(p.center) + p.radius * unit(th)
-            elif p.kind == "flat":
-                th = np.full(ds.shape, p.n0)
-                xy = np.asarray(p.center) + ds[:, None] * np.asarray(p.direction)
-            else:
-                th = self._curve_theta(p, s)
-                xy = self.shape.support_point(th) + self.r * unit(th)
-            return np.column_stack([xy, th + 0.5 * math.pi])
-        return self._per_piece(s, (3,), pose)
 
     def heading(self, s) -> np.ndarray:
         """CCW tangent heading θ(s) + π/2 at arc length s."""
