@@ -416,10 +416,19 @@ def _through_bound(pool: CandidatePool, q0, q1, b: float) -> np.ndarray:
     n = len(pool)
     # a shortest path leaves q_I at once and reaches q_G last: an edge at either runs in one direction only
     at_start = np.all(start == q0, axis=1)
-    at_goal = np.all(start == q1, axis=1)
-    d = free_distance(np.concatenate([end, q0[None].repeat(n, 0), q0[None].repeat(n, 0), start]),
-                      np.concatenate([q1[None].repeat(n, 0), end, start, q1[None].repeat(n, 0)]), b).reshape(4, n)
-    via = np.where(at_start, d[0], np.where(at_goal, d[1], np.minimum(d[2] + d[0], d[1] + d[3])))
+    at_goal = np.all(start == q1, axis=1) & ~at_start
+    i_a, i_b = np.nonzero(at_start)[0], np.nonzero(at_goal)[0]
+    i_c = np.nonzero(~at_start & ~at_goal)[0]
+    Q0, Q1 = np.broadcast_to(q0, (len(i_c), 3)), np.broadcast_to(q1, (len(i_c), 3))
+    # one RS call: (end, q_G) for edges from q_I, (q_I, end) for edges from q_G, all four for the others
+    pairs = [(end[i_a], np.broadcast_to(q1, (len(i_a), 3))), (np.broadcast_to(q0, (len(i_b), 3)), end[i_b]),
+             (Q0, start[i_c]), (end[i_c], Q1), (Q0, end[i_c]), (start[i_c], Q1)]
+    d = free_distance(np.concatenate([p for p, _ in pairs]), np.concatenate([q for _, q in pairs]), b)
+    cut = np.cumsum([0] + [len(p) for p, _ in pairs])
+    part = [d[cut[i]:cut[i + 1]] for i in range(len(pairs))]
+    via = np.empty(n)
+    via[i_a], via[i_b] = part[0], part[1]
+    via[i_c] = np.minimum(part[2] + part[3], part[4] + part[5])
     return pool.cost + via - 1e-3 * math.sqrt(b)
 
 

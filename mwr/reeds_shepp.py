@@ -270,14 +270,17 @@ def candidate_amounts(index, x, y, phi) -> np.ndarray:
         sx, sy, sp = _SIGN_X[index], _SIGN_Y[index], _SIGN_PHI[index]
         args = (sx * xb, sy * yb, sp * phi, sp * s, c)
         form = _FORMULA[index]
+        sign = _SIGN_OUT[index]
         for k in np.unique(form):
             m = np.nonzero(form == k)[0]
             vals = _BASE[k][0](_NumpyOps, *(a[m] for a in args))
-            v = np.column_stack([np.broadcast_to(u, m.shape) for u in vals]) * _SIGN_OUT[index[m], None]
             rev = back[m]
-            n = v.shape[1]
-            out[m[~rev], :n] = v[~rev]
-            out[m[rev], :n] = v[rev, ::-1]
+            fwd, bwd, n = m[~rev], m[rev], len(vals)
+            sg = sign[m]
+            for col, u in enumerate(vals):
+                v = u * sg
+                out[fwd, col] = v[~rev]
+                out[bwd, n - 1 - col] = v[rev]
     return out
 
 

@@ -120,3 +120,25 @@ def test_the_planners_dijkstra_agrees_with_networkx():
         assert cost == pytest.approx(want, rel=1e-12, abs=1e-12)
         assert nodes[0] == "I" and nodes[-1] == "G"
         assert sum(g.edges[a, z]["cost"] for a, z in zip(nodes, nodes[1:])) == pytest.approx(cost, rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_through_edge_bound_never_exceeds_the_plan(plans, name):
+    """Query edges are checked only while _through_bound can beat the best path: on the optimal path itself
+    every edge's bound is at most the plan's cost (else the planner could have skipped one of them)."""
+    from mwr.graph.edges import Candidate, CandidatePool
+    from mwr.planner import _through_bound
+    p = plans[name]
+    if p.path is None:
+        return
+    sc = scenes.load(name)
+    g = p.graph
+    cost, nodes = mwr.planner._shortest(g)
+    assert cost == pytest.approx(p.cost, rel=1e-9)
+    edges = []
+    for a, z in zip(nodes, nodes[1:]):
+        d = g.edges[a, z]
+        path = d["path"] if d["tail"] == a else d["path"].reversed()
+        edges.append(Candidate(a, z, path, d["family"]))
+    bound = _through_bound(CandidatePool.of(edges), np.array(sc.start, float), np.array(sc.goal, float), sc.robot.b)
+    assert np.all(bound <= p.cost + 1e-9), (name, bound - p.cost)
