@@ -35,7 +35,7 @@ import math
 import numpy as np
 
 from ..geometry.boundary import GrownBoundary
-from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, to_local
+from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, free_distance, to_local
 from .edges import Candidate, CandidatePool, Vertex
 from .geodesic import geodesic_to_boundary
 
@@ -394,8 +394,10 @@ def terminal_jump_edges(name: str, q, j: int, bj: GrownBoundary, b: float, *, ot
     known path), minima that cannot lie on a cheaper path are skipped: a path through
     the jump point costs at least F_w(s) + the length of the shortest curve from γ(s) to
     ``other`` around P_j (:func:`~mwr.graph.geodesic.geodesic_to_boundary`; the rest of the
-    path is at least as long as its centre's trace), and F_w at the minimum is within one
-    grid step h (the slope bound of g) of its grid value. One task of :func:`jump_edges`.
+    path is at least as long as its centre's trace) or, where ``other`` is a configuration
+    and ``bound`` finite, F_w(s) + the RS distance from the vertex to it (:func:`_free_rest`),
+    whichever is larger; F_w at the minimum is within one grid step h (the slope bound
+    of g) of its grid value, and both rests change by at most h. One task of :func:`jump_edges`.
     """
     return jump_edges([(name, q, j, bj, other)], b, bound=bound)
 
@@ -450,7 +452,7 @@ def jump_pool(tasks, b: float, *, bound: float = math.inf, cache: dict | None = 
             slot[id(bj)] = len(boundaries)
             boundaries.append(bj)
     costs = iter(grid_costs([(q, bj, c) for _, q, _, bj, _ in tasks for c in (1, -1)], b, cache))
-    rows = []                                   # per minimum: task, boundary slot, c, sigma, base s, word, h
+    rows = []                   # per minimum: task, boundary slot, c, sigma, base s, word, h, cost + rest there
     for t, (name, q, j, bj, other) in enumerate(tasks):
         s, pose = _grid_poses(bj, b)
         n, h = len(s), bj.length / len(s)
@@ -466,10 +468,15 @@ def jump_pool(tasks, b: float, *, bound: float = math.inf, cache: dict | None = 
                 i, w = np.nonzero((d_prev < 0) & (d_next >= 0) & feasible)
                 if len(i):
                     rows.append((np.full(len(i), t), np.full(len(i), slot[id(bj)]), np.full(len(i), c),
-                                 np.full(len(i), sigma), s[i], w, np.full(len(i), h)))
+                                 np.full(len(i), sigma), s[i], w, np.full(len(i), h), cost[i, w], rest[i], i))
     if not rows:
         return CandidatePool.of([])
-    task, which, c, sigma, base, w, h = (np.concatenate(col) for col in zip(*rows))
+    task, which, c, sigma, base, w, h, f_grid, geo, grid_i = (np.concatenate(col) for col in zip(*rows))
+    if math.isfinite(bound):
+        keep = _free_rest_keep(tasks, b, task, c, grid_i, f_grid, geo, h, bound)
+        if not np.any(keep):
+            return CandidatePool.of([])
+        task, which, c, sigma, base, w, h = (x[keep] for x in (task, which, c, sigma, base, w, h))
     q = np.array([tasks[t][1] for t in task], dtype=float)
     lengths = np.array([boundaries[k].length for k in which])
     tol = 1e-7 * (1.0 + lengths)
@@ -511,6 +518,29 @@ def jump_pool(tasks, b: float, *, bound: float = math.inf, cache: dict | None = 
             out.append(Candidate(name, Vertex(j, round(float(s_end[i]), 12), int(c[k])), path, "E5"))
         return out
     return CandidatePool(q[keep[chosen]], ends[chosen], cost[chosen], np.full(len(chosen), "E5", dtype=object), build)
+
+
+def _free_rest_keep(tasks, b: float, task, c, grid_i, f_grid, geo, h, bound: float) -> np.ndarray:
+    """Which grid minima survive the RS bound: F_w(s_i) + max(geodesic, d_RS(vertex, other)) − 2h ≤ ``bound``.
+
+    The rest of a path through a jump vertex costs at least the obstacle-free optimum
+    from the vertex's configuration to the other terminal (RS distance, symmetric under
+    time reversal), and that distance changes by at most |Δs| along ∂P, where the
+    boundary motion costs |Δs| (b·κ ≤ b/r < 1): it tightens the geodesic bound ``geo``
+    with the same slack. Rows whose ``other`` is only a position are kept. One RS call
+    for the rows' distinct grid vertices.
+    """
+    keep = np.ones(len(task), dtype=bool)
+    full = np.array([tasks[t][4] is not None and len(tasks[t][4]) == 3 for t in task])
+    if not np.any(full):
+        return keep
+    at = np.nonzero(full)[0]
+    uniq, inv = np.unique(np.stack([task[at], c[at], grid_i[at]], axis=1), axis=0, return_inverse=True)
+    cfg = np.array([_grid_poses(tasks[t][3], b)[1][i] + (0.0, 0.0, 0.0 if cc == 1 else math.pi) for t, cc, i in uniq])
+    other = np.array([tasks[t][4] for t, _, _ in uniq], dtype=float)
+    d = free_distance(cfg, other, b)[inv.ravel()]
+    keep[at] = f_grid[at] + np.maximum(geo[at], d) - 2 * h[at] <= bound
+    return keep
 
 
 def _motion_key(kinds: str, amounts: np.ndarray, b: float) -> tuple:
