@@ -439,18 +439,21 @@ def shortest_free_path(q0, q1, b: float) -> Path:
     return _path_of(cand, amounts, q0, b).simplified(tol=0.0)
 
 
-def free_paths(q0, q1, b: float, *, tol: float = 1e-9) -> list[FreePath]:
+def free_paths(q0, q1, b: float, *, tol: float = 1e-9, max_cost: float = math.inf) -> list[FreePath]:
     """Every candidate RS word from ``q0`` to ``q1`` that exists, with its cost, cheapest first.
 
     All of them reach ``q1`` exactly; only the first is guaranteed optimal. Words that
     coincide after dropping zero-length segments (amounts within ``tol``) are listed once.
-    The graph's edge family E6 (MATH.md §6) uses the non-shortest ones.
+    The graph's edge family E6 (MATH.md §6) uses the non-shortest ones. With ``max_cost``,
+    only the words costing at most that are built (their cost is known from the amounts).
     """
     q0, x, y, phi, b = _one_pair(q0, q1, b)
     found: dict[tuple, FreePath] = {}
     for cand in CANDIDATES:
         amounts = _evaluate(_MathOps, cand, x, y, phi)
         if any(math.isnan(a) for a in amounts):
+            continue
+        if b * sum(abs(a) for a in amounts) > max_cost * (1.0 + 1e-12):
             continue
         path = _path_of(cand, amounts, q0, b).simplified(tol=tol * b)
         key = tuple((g.kind, round(g.amount / tol)) for g in path.segments)

@@ -113,6 +113,19 @@ def test_batched_candidate_amounts_equal_the_per_candidate_formulas():
     assert np.isfinite(got[:, 0]).mean() > 0.5          # most candidates exist somewhere: the test compares numbers
 
 
+def test_free_paths_with_a_cost_cap_are_the_cheap_ones():
+    rng = np.random.default_rng(15)
+    q0, q1 = random_pairs(rng, 200, 0.6)
+    for a, c in zip(q0, q1):
+        every = mwr.free_paths(a, c, 0.6)
+        cap = every[len(every) // 2].cost
+        cheap = mwr.free_paths(a, c, 0.6, max_cost=cap)
+        # all the words within the cap, and only those (to rounding: the cap is tested on the amounts' sum)
+        assert {fp.word for fp in every if fp.cost <= cap} <= {fp.word for fp in cheap}
+        assert all(fp.cost <= cap * (1 + 1e-11) for fp in cheap)
+        assert len(cheap) < len(every)
+
+
 def test_broadcasting_and_shapes():
     rng = np.random.default_rng(13)
     q0, q1 = random_pairs(rng, 50, 0.5)

@@ -144,8 +144,8 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
                 p = bj.point(s)
                 cfg = (float(p[0]), float(p[1]), tau + (0.0 if c == 1 else math.pi))
                 lead = math.hypot(p[0] - q[0], p[1] - q[1])          # any path through v costs at least this to v
-                out.extend(Candidate(v, other[0], fp.path, "E8") for fp in free_paths(cfg, other[1], b)
-                           if lead + fp.cost <= bound)
+                out.extend(Candidate(v, other[0], fp.path, "E8")
+                           for fp in free_paths(cfg, other[1], b, max_cost=bound - lead) if lead + fp.cost <= bound)
         if other is not None:
             for tail in _rotate_then_word(e, other[1], b, bound - seg.cost(b)):
                 out.append(Candidate(name, other[0], Path(path.start, (seg,) + tail.segments, b).simplified(tol=1e-12),
@@ -156,7 +156,8 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
                                      "E8"))
                 if other is not None:
                     lead = math.hypot(tail.end[0] - q[0], tail.end[1] - q[1])
-                    out.extend(Candidate(vertex, other[0], fp.path, "E8") for fp in free_paths(tail.end, other[1], b)
+                    out.extend(Candidate(vertex, other[0], fp.path, "E8")
+                               for fp in free_paths(tail.end, other[1], b, max_cost=bound - lead)
                                if lead + fp.cost <= bound)
     return out
 
