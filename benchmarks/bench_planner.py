@@ -109,10 +109,11 @@ def bench_scenes(budgets, planner: str, repeat: int) -> list[str]:
 def bench_scaling(sizes, seeds_for, repeat: int) -> None:
     print()
     print("(b) scaling on random scenes (random_scene(seed, n)); build = build_graph on a fresh scene, "
-          f"query = median of {repeat} mwr.plan on the built scene (1 for n >= 20); counts kept/candidates, means over seeds")
+          "query = the first mwr.plan on the built scene (nothing of the query cached yet), "
+          f"warm = median of {repeat} more of the same query (1 for n >= 20); counts kept/candidates, means over seeds")
     rows, printed_header = [], False
     for n in sizes:
-        builds, queries, totals, verts, edges = [], [], [], [], []
+        builds, queries, warms, totals, verts, edges = [], [], [], [], [], []
         fam: dict = {}
         seeds = seeds_for(n)
         for seed in seeds:
@@ -120,14 +121,17 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
             t = time.perf_counter()
             mwr.build_graph(scene)
             build = time.perf_counter() - t
+            t = time.perf_counter()
+            p = mwr.plan(scene)
+            query = time.perf_counter() - t
             q = []
             for _ in range(max(1, repeat if n < 20 else 1)):
                 t = time.perf_counter()
                 p = mwr.plan(scene)
                 q.append(time.perf_counter() - t)
-            query = statistics.median(q)
             builds.append(build)
             queries.append(query)
+            warms.append(statistics.median(q))
             totals.append(build + query)
             verts.append(p.counts.get("vertices", 0))
             edges.append(p.graph.number_of_edges())
@@ -135,11 +139,11 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
                 fam.setdefault(f, []).append(p.counts[f])
         mean = statistics.fmean
         if not printed_header:
-            print(f"  {'n':>3s} {'seeds':>5s} {'build ms':>9s} {'query ms':>9s} {'total ms':>9s} {'verts':>6s} "
+            print(f"  {'n':>3s} {'seeds':>5s} {'build ms':>9s} {'query ms':>9s} {'warm ms':>8s} {'total ms':>9s} {'verts':>6s} "
                   f"{'edges':>6s}  " + "  ".join(f"{f:>13s}" for f in fam))
             printed_header = True
         cells = "  ".join(f"{mean(k for _, k in v):6.0f}/{mean(c for c, _ in v):<6.0f}" for v in fam.values())
-        print(f"  {n:3d} {len(seeds):5d} {mean(builds) * 1e3:9.1f} {mean(queries) * 1e3:9.1f} "
+        print(f"  {n:3d} {len(seeds):5d} {mean(builds) * 1e3:9.1f} {mean(queries) * 1e3:9.1f} {mean(warms) * 1e3:8.1f} "
               f"{mean(totals) * 1e3:9.1f} {mean(verts):6.0f} {mean(edges):6.0f}  {cells}", flush=True)
         rows.append((n, mean(builds), mean(queries), mean(totals), max(totals), max(queries)))
     ns = np.array([r[0] for r in rows], dtype=float)
@@ -155,7 +159,8 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
         if n == 10:
             print(f"  Target, 10 obstacles built and queried < 1 s: measured mean {mt:.3f} s, worst {wt:.3f} s -> "
                   f"{'met' if wt < 1 else 'NOT met'}.")
-            print(f"  Target, query alone < 100 ms: measured mean {mq * 1e3:.1f} ms, worst {wq * 1e3:.1f} ms -> "
+            print(f"  Target, query alone < 100 ms (first query on the built scene): measured mean {mq * 1e3:.1f} ms, "
+                  f"worst {wq * 1e3:.1f} ms -> "
                   f"{'met' if wq < 0.1 else 'NOT met'}.")
 
 
@@ -167,6 +172,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="warm repeats of each query")
     ap.add_argument("--skip-ompl", action="store_true")
     ap.add_argument("--skip-scaling", action="store_true")
+    ap.add_argument("--seeds", type=int, default=3, help="random scenes per size below 50 obstacles (default 3)")
     args = ap.parse_args()
     budgets = args.budget or ([1.0] if args.quick else [2.0, 10.0])
     print(f"bench_planner: {time.strftime('%Y-%m-%d %H:%M:%S')}, {os.cpu_count()} CPUs visible, "
@@ -177,7 +183,7 @@ def main() -> None:
         if args.quick:
             bench_scaling([2, 5, 10, 20], lambda n: [0, 1], max(1, args.repeat // 2))
         else:
-            bench_scaling([2, 5, 10, 20, 50], lambda n: [0] if n >= 50 else [0, 1, 2], args.repeat)
+            bench_scaling([2, 5, 10, 20, 50], lambda n: [0] if n >= 50 else list(range(args.seeds)), args.repeat)
 
 
 if __name__ == "__main__":

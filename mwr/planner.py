@@ -165,7 +165,8 @@ _CACHE: dict = {}
 
 
 def build_graph(scene: Scene) -> SceneGraph:
-    """The scene part of the graph (cached per scene): the free E1 bitangents, E2 reversals and E3 arches."""
+    """The scene part of the graph (cached per scene): the free E1 bitangents, E2 reversals and E3 arches,
+    the E4 edges between their vertices, and the boundaries' jump grids."""
     if not isinstance(scene, Scene):
         raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
     key = id(scene)
@@ -193,6 +194,8 @@ def build_graph(scene: Scene) -> SceneGraph:
     e2_kept = int(np.sum(chosen >= 0))
     t2 = time.perf_counter()
     graph, e4 = _graph(keep, scene, b)
+    for j in range(n):                         # the jump grids of every query (mwr.graph.jumps) depend on the scene only
+        _grid_poses(scene.grown(j), b)
     t3 = time.perf_counter()
     counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept),
               "E3": (len(e3), sum(c.family == "E3" for c in keep)), "E4": (len(e4), len(e4))}
