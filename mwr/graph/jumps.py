@@ -45,6 +45,7 @@ __all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edg
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 _EPS = float(np.finfo(float).eps)
 _KINK_AFTER = 12          # Brent steps before the rows still running are tried as minima on a kink
+_KINK_AFTER_START = 8     # the same from a parabola through three known points (smooth minima converge sooner)
 
 
 def boundary_grid(bj: GrownBoundary, b: float, per_b: int = 8, minimum: int = 64) -> np.ndarray:
@@ -199,19 +200,23 @@ def _kink_minima(g, amounts, rows, a, z, tol):
     return accept, root
 
 
-def refine_minima(g, amounts, lo: np.ndarray, hi: np.ndarray, tol, corners=None) -> tuple[np.ndarray, np.ndarray]:
+def refine_minima(g, amounts, lo: np.ndarray, hi: np.ndarray, tol, corners=None,
+                  start=None) -> tuple[np.ndarray, np.ndarray]:
     """Local minimisers of g in each bracket [lo, hi], where g is smooth or has V-shaped kinks.
 
     ``g(x, rows)`` is the objective and ``amounts(x, rows)`` the (m, 5) segment amounts of
-    the RS word it is the cost of. Brent's method (:func:`_brent_min`) runs for
-    ``_KINK_AFTER`` steps; the rows still running then are mostly minima on a kink, where
-    the parabolic steps do not help and golden section would need ~30 more steps: they
+    the RS word it is the cost of. Brent's method (:func:`_brent_min`) runs for 12 steps
+    (``_KINK_AFTER``; 8 from the parabola of ``start``, ``_KINK_AFTER_START``); the rows
+    still running then are mostly minima on a kink, where the parabolic steps do not
+    help and golden section would need ~30 more steps: they
     are solved as the zero of a vanishing segment (:func:`_kink_minima`), else at a point
     given by ``corners(g, rows, a, z, tol) -> (accepted, points)`` (other kinks the caller
-    knows), and only the rest by Brent to ``tol``. Returns (minimisers, on a kink).
+    knows), and only the rest by Brent to ``tol``. ``start``: three known points per row
+    (:func:`_brent_min`). Returns (minimisers, on a kink).
     """
     tol = np.broadcast_to(np.asarray(tol, dtype=float), np.shape(lo))
-    star, a, z, running = _brent_min(g, lo, hi, tol, iterations=_KINK_AFTER, bracket=True)
+    steps = _KINK_AFTER if start is None else _KINK_AFTER_START
+    star, a, z, running, state = _brent_min(g, lo, hi, tol, iterations=steps, bracket=True, start=start)
     slow = np.nonzero(running)[0]
     on_kink = np.zeros(len(star), dtype=bool)
     if slow.size:
@@ -224,8 +229,9 @@ def refine_minima(g, amounts, lo: np.ndarray, hi: np.ndarray, tol, corners=None)
             star[rest[accept]] = point[accept]
             on_kink[rest[accept]] = True
             rest = rest[~accept]
-        if rest.size:
-            star[rest] = _brent_min(lambda x, rows: g(x, rest[rows]), a[rest], z[rest], tol[rest])
+        if rest.size:                              # the others go on from where they were
+            star[rest] = _brent_min(lambda x, rows: g(x, rest[rows]), None, None, tol[rest],
+                                    state=tuple(t[rest] for t in state))
     return star, on_kink
 
 
@@ -294,7 +300,8 @@ def _golden_min(f, lo: np.ndarray, hi: np.ndarray, tol) -> np.ndarray:
     return 0.5 * (a + z)
 
 
-def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200, bracket: bool = False):
+def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200, bracket: bool = False,
+               start=None, state=None):
     """Vectorised Brent minimisation (golden section with parabolic steps, as in ``fminbound``) in each bracket.
 
     ``f(x, rows)`` evaluates the rows ``rows`` at the points ``x`` (NaN = +∞). A row stops
@@ -303,23 +310,35 @@ def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200,
     three best points are distinct and their values agree to 16 ulp: f is flat there to
     rounding, and the minimum value is known. Returns the best point found
     in each bracket (a local minimiser to ``tol`` where f is unimodal there). With
-    ``bracket``, returns ``(x, a, z, running)``: also the current brackets and which rows
-    had not converged after ``iterations`` steps.
+    ``bracket``, returns ``(x, a, z, running, state)``: also the current brackets, which
+    rows had not converged after ``iterations`` steps, and the iteration's state, from
+    which ``state=`` (its rows sliced) resumes them exactly (``lo``, ``hi`` unused then).
+    ``start`` = (x, f(x), w, f(w), v, f(v)) starts from three known points (x the best,
+    inside the bracket): the first step is then the parabola through them.
     """
     gold = 0.5 * (3.0 - math.sqrt(5.0))
-    n = len(lo)
-    a, z = np.array(lo, dtype=float), np.array(hi, dtype=float)
-    tol1 = np.broadcast_to(np.asarray(tol, dtype=float), (n,)) / 4.0
-    x = a + gold * (z - a)
-    w, v = x.copy(), x.copy()
 
     def F(xs, rows):
         val = np.asarray(f(xs, rows), dtype=float)
         return np.where(np.isnan(val), np.inf, val)
 
-    fx = F(x, np.arange(n))
-    fw, fv = fx.copy(), fx.copy()
-    d, e = np.zeros(n), np.zeros(n)
+    if state is not None:
+        a, z, x, w, v, fx, fw, fv, d, e = (np.array(t, dtype=float) for t in state)
+    else:
+        a, z = np.array(lo, dtype=float), np.array(hi, dtype=float)
+        d = np.zeros(len(a))
+        if start is None:
+            x = a + gold * (z - a)
+            w, v = x.copy(), x.copy()
+            fx = F(x, np.arange(len(a)))
+            fw, fv = fx.copy(), fx.copy()
+            e = np.zeros(len(a))
+        else:
+            x, fx, w, fw, v, fv = (np.array(t, dtype=float) for t in start)
+            fx, fw, fv = (np.where(np.isnan(t), np.inf, t) for t in (fx, fw, fv))
+            e = z - a                             # a parabolic first step is allowed
+    n = len(a)
+    tol1 = np.broadcast_to(np.asarray(tol, dtype=float), (n,)) / 4.0
     act = np.arange(n)
     for _ in range(iterations):
         xm = 0.5 * (a[act] + z[act])
@@ -380,7 +399,7 @@ def _brent_min(f, lo: np.ndarray, hi: np.ndarray, tol, *, iterations: int = 200,
     if bracket:
         running = np.zeros(n, dtype=bool)
         running[act] = True
-        return x, a, z, running
+        return x, a, z, running, (a, z, x, w, v, fx, fw, fv, d, e)
     return x
 
 
@@ -468,15 +487,17 @@ def jump_pool(tasks, b: float, *, bound: float = math.inf, cache: dict | None = 
                 i, w = np.nonzero((d_prev < 0) & (d_next >= 0) & feasible)
                 if len(i):
                     rows.append((np.full(len(i), t), np.full(len(i), slot[id(bj)]), np.full(len(i), c),
-                                 np.full(len(i), sigma), s[i], w, np.full(len(i), h), cost[i, w], rest[i], i))
+                                 np.full(len(i), sigma), s[i], w, np.full(len(i), h), cost[i, w], rest[i], i,
+                                 prv[i, w] + sigma * h, nxt[i, w] - sigma * h))
     if not rows:
         return CandidatePool.of([])
-    task, which, c, sigma, base, w, h, f_grid, geo, grid_i = (np.concatenate(col) for col in zip(*rows))
+    task, which, c, sigma, base, w, h, f_grid, geo, grid_i, g_prev, g_next = (np.concatenate(col) for col in zip(*rows))
     if math.isfinite(bound):
         keep = _free_rest_keep(tasks, b, task, c, grid_i, f_grid, geo, h, bound)
         if not np.any(keep):
             return CandidatePool.of([])
-        task, which, c, sigma, base, w, h = (x[keep] for x in (task, which, c, sigma, base, w, h))
+        task, which, c, sigma, base, w, h, f_grid, g_prev, g_next = (
+            x[keep] for x in (task, which, c, sigma, base, w, h, f_grid, g_prev, g_next))
     q = np.array([tasks[t][1] for t in task], dtype=float)
     lengths = np.array([boundaries[k].length for k in which])
     tol = 1e-7 * (1.0 + lengths)
@@ -487,8 +508,12 @@ def jump_pool(tasks, b: float, *, bound: float = math.inf, cache: dict | None = 
     def amounts(x, rows):
         return _amounts_of(w[rows], q[rows], _configs(boundaries, which[rows], x, c[rows]), b)
 
+    # g on the grid is known at s_i and its neighbours: Brent starts with the parabola through them
+    lower = g_prev <= g_next
+    start = (base, f_grid, np.where(lower, base - h, base + h), np.where(lower, g_prev, g_next),
+             np.where(lower, base + h, base - h), np.where(lower, g_next, g_prev))
     star, on_kink = refine_minima(g_rows, amounts, base - h, base + h, tol,
-                                  lambda g, rows, a, z, t: _junction_minima(g, rows, a, z, t, boundaries, which))
+                                  lambda g, rows, a, z, t: _junction_minima(g, rows, a, z, t, boundaries, which), start)
     star = _snap_kinks(star, w, q, boundaries, which, c, b, h, lengths, skip=on_kink)
     eps = 1e-7 * (1.0 + lengths)
     three = g_rows(np.r_[star, star + eps, star - eps], np.tile(np.arange(len(star)), 3)).reshape(3, -1)
