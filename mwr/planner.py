@@ -264,14 +264,15 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
 
     boundaries = [(j, scene.grown(j)) for j in range(len(scene.obstacles))]
     graph = _fork(sg.graph)
+    to_goal = _to_goal(scene, q0, q1)
     # a path touching P_j costs at least the length of its centre's trace through ∂P_j (_touch_bound):
     # the E5 C S edges are built only for obstacles that a path cheaper than the free direct words can touch
     touch_lb = [_touch_bound(g, b, q0, q1) for _, g in boundaries]
     direct = CandidatePool.of(direct_edges(q0, q1, b))
-    first_direct = _admit(graph, direct, scene, b, q0, q1, math.inf, None)
+    first_direct = _admit(graph, direct, scene, b, q0, q1, math.inf, None, heuristic=to_goal)
     reach = [(j, g) for j, g in boundaries if touch_lb[j] <= first_direct.cost + 1e-9]
     terminals = CandidatePool.joined([terminal_pool(name, q, reach, b) for name, q in (("I", q0), ("G", q1))])
-    first = _admit(graph, terminals, scene, b, q0, q1, first_direct.cost, first_direct.nodes)
+    first = _admit(graph, terminals, scene, b, q0, q1, first_direct.cost, first_direct.nodes, heuristic=to_goal)
     ub = first.cost
     t2 = time.perf_counter()
 
@@ -290,7 +291,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
                                       boundaries=boundaries)
     grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
     jumps = CandidatePool.joined([jump_pool(tasks, b, bound=ub + 1e-9, cache=grid), CandidatePool.of(contacts)])
-    second = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes)
+    second = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes, heuristic=to_goal)
     # E9 touches (mwr.graph.touches) against the second search's cost
     ub2 = second.cost
     near = [(j, scene.grown(j)) for j in range(len(scene.obstacles)) if touch_lb[j] <= ub2 + 1e-9]
@@ -298,7 +299,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
                            free_segments=lambda *rows: _segments_free(*rows, scene))
                if near else [])
     touches = CandidatePool.of(touches)
-    third = _admit(graph, touches, scene, b, q0, q1, second.cost, second.nodes)
+    third = _admit(graph, touches, scene, b, q0, q1, second.cost, second.nodes, heuristic=to_goal)
     nodes = third.nodes
     t3 = time.perf_counter()
 
@@ -436,7 +437,7 @@ def _through_bound(pool: CandidatePool, q0, q1, b: float) -> np.ndarray:
 
 
 def _admit(graph: nx.Graph, pool: CandidatePool, scene: Scene, b: float, q0, q1, cost: float, nodes,
-           first: int = 32) -> _Admitted:
+           first: int = 32, heuristic=None) -> _Admitted:
     """Add the free candidates of ``pool`` that can shorten the I → G path of ``graph`` (cost ``cost``).
 
     Candidates are checked by the exact collision test in increasing order of
@@ -464,7 +465,7 @@ def _admit(graph: nx.Graph, pool: CandidatePool, scene: Scene, b: float, q0, q1,
         if new:
             kept += new
             e4 += _extend(graph, new, scene, b)
-            cost, nodes = _shortest(graph)
+            cost, nodes = _shortest(graph, heuristic)
     return _Admitted(tuple(kept), tuple(e4), cost, nodes, len(order) - i)
 
 
@@ -477,22 +478,25 @@ def _goal_last(c: Candidate) -> Candidate:
     return c
 
 
-def _shortest(graph: nx.Graph) -> tuple[float, list | None]:
-    """(cost, nodes) of the shortest I → G path (Dijkstra with a binary heap), (inf, None) when there is none.
+def _shortest(graph: nx.Graph, heuristic=None) -> tuple[float, list | None]:
+    """(cost, nodes) of the shortest I → G path, (inf, None) when there is none.
 
-    Written out rather than ``nx.single_source_dijkstra``: the query searches its graph
-    several times, and the plain loop over the adjacency dicts takes half the time.
+    Dijkstra with a binary heap, or A* with ``heuristic(node)``, a consistent lower bound
+    of the cost to G (:func:`_to_goal`). Written out rather than networkx's: the query
+    searches its graph several times, and the plain loop over the adjacency dicts takes
+    half the time.
     """
     adj = graph._adj
     if "I" not in adj or "G" not in adj:
         return math.inf, None
+    h = heuristic or (lambda v: 0.0)
     dist = {"I": 0.0}
     prev: dict = {}
     done = set()
-    heap = [(0.0, 0, "I")]
+    heap = [(h("I"), 0, 0.0, "I")]
     tick = 1
     while heap:
-        d, _, u = heapq.heappop(heap)
+        _, _, d, u = heapq.heappop(heap)
         if u in done:
             continue
         if u == "G":
@@ -506,9 +510,27 @@ def _shortest(graph: nx.Graph) -> tuple[float, list | None]:
             if v not in done and nd < dist.get(v, math.inf):
                 dist[v] = nd
                 prev[v] = u
-                heapq.heappush(heap, (nd, tick, v))
+                heapq.heappush(heap, (nd + h(v), tick, nd, v))
                 tick += 1
     return math.inf, None
+
+
+def _to_goal(scene: Scene, q0, q1):
+    """A* heuristic: the straight distance from a node to the goal's position (memoised per node).
+
+    Consistent: an edge costs at least the length of its centre's trace, which is at
+    least the distance between its ends.
+    """
+    gx, gy = float(q1[0]), float(q1[1])
+    memo = {"G": 0.0, "I": max(0.0, math.hypot(float(q0[0]) - gx, float(q0[1]) - gy) - 1e-9)}
+
+    def h(v):
+        hit = memo.get(v)
+        if hit is None:
+            _, x, y, _ = scene.grown(v.obstacle)._scalar(v.s)
+            hit = memo[v] = max(0.0, math.hypot(x - gx, y - gy) - 1e-9)      # junctions meet to ~1e-12
+        return hit
+    return h
 
 
 def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:

@@ -142,3 +142,28 @@ def test_the_through_edge_bound_never_exceeds_the_plan(plans, name):
         edges.append(Candidate(a, z, path, d["family"]))
     bound = _through_bound(CandidatePool.of(edges), np.array(sc.start, float), np.array(sc.goal, float), sc.robot.b)
     assert np.all(bound <= p.cost + 1e-9), (name, bound - p.cost)
+
+
+def test_the_planners_astar_agrees_with_networkx():
+    """With the straight-distance heuristic (edges cost at least the distance between their ends) A* finds
+    the cost of Dijkstra."""
+    import networkx as nx
+
+    from mwr.planner import _shortest
+    rng = np.random.default_rng(6)
+    for trial in range(30):
+        n = int(rng.integers(3, 80))
+        pos = rng.uniform(0, 10, (n, 2))
+        g = nx.random_geometric_graph(n, 3.0, pos={k: tuple(p) for k, p in enumerate(pos)}, seed=int(rng.integers(1 << 30)))
+        g = nx.relabel_nodes(g, {0: "I", 1: "G"})
+        where = {("I" if k == 0 else "G" if k == 1 else k): pos[k] for k in range(n)}
+        for u, v in g.edges:
+            g.edges[u, v]["cost"] = float(np.hypot(*(where[u] - where[v]))) * float(rng.choice([1.0, rng.uniform(1, 2)]))
+        cost, nodes = _shortest(g, lambda v: float(np.hypot(*(where[v] - where["G"]))))
+        try:
+            want = nx.dijkstra_path_length(g, "I", "G", weight="cost")
+        except nx.NetworkXNoPath:
+            assert nodes is None
+            continue
+        assert cost == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert sum(g.edges[a, z]["cost"] for a, z in zip(nodes, nodes[1:])) == pytest.approx(cost, rel=1e-12)

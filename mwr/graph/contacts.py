@@ -248,7 +248,10 @@ def _rotate_then_word(q, target, b: float, bound: float = math.inf, n: int = 128
         def amounts(z, rows):
             return _amounts_of(w[rows], target, configs(z), b)
 
-        star, _ = refine_minima(g, amounts, d[i] - h, d[i] + h, 1e-12, _no_rotation)
+        lower = cost[i - 1, w] <= cost[i + 1, w]        # Brent starts from the parabola through the grid values
+        start = (d[i], cost[i, w], np.where(lower, d[i] - h, d[i] + h), np.where(lower, cost[i - 1, w], cost[i + 1, w]),
+                 np.where(lower, d[i] + h, d[i] - h), np.where(lower, cost[i + 1, w], cost[i - 1, w]))
+        star, _ = refine_minima(g, amounts, d[i] - h, d[i] + h, 1e-12, _no_rotation, start)
         result += build(star, w)
     return result
 
