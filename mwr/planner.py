@@ -276,22 +276,23 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     ub = first.cost
     t2 = time.perf_counter()
 
-    # generic E5 (first variation, mwr.graph.jumps) and E8 (contacts) only where a path touching
-    # P_j can beat ub
-    contacts, tasks = [], []
-    skipped = 0
-    for j in range(len(scene.obstacles)):
-        g = scene.grown(j)
-        if touch_lb[j] > ub + 1e-9:
-            skipped += 1
-            continue
-        for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
-            tasks.append((name, q, j, g, other))
-            contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub + 1e-9,
-                                      boundaries=boundaries)
+    # generic E5 (first variation, mwr.graph.jumps) only where a path touching P_j can beat ub, then
+    # E8 (contacts) where one can beat the cost after E5
+    tasks = [(name, q, j, g, other) for j, g in boundaries if touch_lb[j] <= ub + 1e-9
+             for name, q, other in (("I", q0, q1), ("G", q1, q0))]
+    skipped = len(boundaries) - len(tasks) // 2
     grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
-    jumps = CandidatePool.joined([jump_pool(tasks, b, bound=ub + 1e-9, cache=grid), CandidatePool.of(contacts)])
-    second = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes, heuristic=to_goal)
+    jumps = jump_pool(tasks, b, bound=ub + 1e-9, cache=grid)
+    second_jumps = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes, heuristic=to_goal)
+    ub_j = second_jumps.cost
+    contacts = []
+    for j, g in boundaries:
+        if touch_lb[j] <= ub_j + 1e-9:
+            for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
+                contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub_j + 1e-9,
+                                          boundaries=boundaries)
+    contacts = CandidatePool.of(contacts)
+    second = _admit(graph, contacts, scene, b, q0, q1, second_jumps.cost, second_jumps.nodes, heuristic=to_goal)
     # E9 touches (mwr.graph.touches) against the second search's cost
     ub2 = second.cost
     near = [(j, scene.grown(j)) for j in range(len(scene.obstacles)) if touch_lb[j] <= ub2 + 1e-9]
@@ -303,13 +304,13 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     nodes = third.nodes
     t3 = time.perf_counter()
 
-    stages = (first_direct, first, second, third)
+    stages = (first_direct, first, second_jumps, second, third)
     kept = [c for st in stages for c in st.kept]
     e4 = list(sg.boundary) + [c for st in stages for c in st.boundary]
     counts = dict(sg.counts)
     counts["E4"] = (len(e4), len(e4))
     for fam in ("E5", "E8", "E9", "E6", "E7"):
-        counts[fam] = (sum(int(np.sum(p.family == fam)) for p in (direct, terminals, jumps, touches)),
+        counts[fam] = (sum(int(np.sum(p.family == fam)) for p in (direct, terminals, jumps, contacts, touches)),
                        sum(c.family == fam for c in kept))
     counts["unchecked"] = sum(st.unchecked for st in stages)
     counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
