@@ -50,7 +50,7 @@ from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.contacts import contact_edges
 from .graph.edges import (Candidate, CandidatePool, Vertex, all_pair_edges, boundary_edge, boundary_edges,
-                          direct_edges, scene_free, terminal_pool)
+                          direct_edges, scene_free, terminal_pools)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
 from .graph.jumps import _grid_poses, jump_pool
@@ -271,7 +271,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     direct = CandidatePool.of(direct_edges(q0, q1, b))
     first_direct = _admit(graph, direct, scene, b, q0, q1, math.inf, None, heuristic=to_goal)
     reach = [(j, g) for j, g in boundaries if touch_lb[j] <= first_direct.cost + 1e-9]
-    terminals = CandidatePool.joined([terminal_pool(name, q, reach, b) for name, q in (("I", q0), ("G", q1))])
+    terminals = CandidatePool.joined(terminal_pools([("I", q0), ("G", q1)], reach, b))
     first = _admit(graph, terminals, scene, b, q0, q1, first_direct.cost, first_direct.nodes, heuristic=to_goal)
     ub = first.cost
     t2 = time.perf_counter()

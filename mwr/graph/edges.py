@@ -40,7 +40,8 @@ from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "boundary_edge", "bitangent_edges",
            "reversal_edges", "reversal_groups", "reversal_rows", "candidate_rows", "scene_free", "first_free", "pair_edges", "all_pair_edges",
-           "boundary_edges", "terminal_edges", "terminal_edges_many", "terminal_pool", "direct_edges", "CandidatePool"]
+           "boundary_edges", "terminal_edges", "terminal_edges_many", "terminal_pool", "terminal_pools", "direct_edges",
+           "CandidatePool"]
 
 
 @dataclass(frozen=True, order=True)
@@ -513,13 +514,32 @@ def terminal_pool(name: str, q, obstacles, b: float) -> CandidatePool:
     then the straight of the tangent's length, ending at the boundary point with
     heading θ0 + δ; its vertex is found when the row is built.
     """
+    return terminal_pools([(name, q)], obstacles, b)[0]
+
+
+def _wheels(q, b: float) -> list:
+    """(kind, side, pivot, swing circle) of the swings about the left and the right wheel from q."""
     x, y, th0 = (float(v) for v in q)
     n = np.array([-math.sin(th0), math.cos(th0)])
-    wheels = []
+    out = []
     for kind, pivot_side in (("L", 1.0), ("R", -1.0)):
         w = np.array([x, y]) + pivot_side * b * n
-        wheels.append((kind, pivot_side, w, Disc((float(w[0]), float(w[1])), b)))
-    tangents = common_tangents_many([(circle, 0.0, bj.shape, bj.r) for _, bj in obstacles for *_, circle in wheels])
+        out.append((kind, pivot_side, w, Disc((float(w[0]), float(w[1])), b)))
+    return out
+
+
+def terminal_pools(terminals, obstacles, b: float) -> list:
+    """:func:`terminal_pool` for several (name, q) at once: the common tangents of all in one solve."""
+    wheels = [_wheels(q, b) for _, q in terminals]
+    items = [(circle, 0.0, bj.shape, bj.r) for wh in wheels for _, bj in obstacles for *_, circle in wh]
+    tangents = common_tangents_many(items)
+    per = 2 * len(obstacles)
+    return [_terminal_pool(name, q, obstacles, b, wh, tangents[k * per:(k + 1) * per])
+            for k, ((name, q), wh) in enumerate(zip(terminals, wheels))]
+
+
+def _terminal_pool(name: str, q, obstacles, b: float, wheels, tangents) -> CandidatePool:
+    x, y, th0 = (float(v) for v in q)
     rows = []                                  # (owner, kind, swing amount, straight amount, end x, end y, end heading)
     for m in range(len(obstacles)):
         for (kind, pivot_side, w, _), ts in zip(wheels, tangents[2 * m:2 * m + 2]):
