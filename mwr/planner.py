@@ -6,13 +6,22 @@
 headings, edges that are free motions (E1, E2, E3, E5, E6, E7; E8: a drive into ∂P, a
 rotation in place at the contact, and a free piece on; E9: a start word and a goal
 word meeting at a touch of ∂P) or boundary arcs (E4) — keeps the candidates that the
-exact collision check of :mod:`mwr.collision` passes, and runs Dijkstra (networkx).
-The query is searched three times: first with the closed-form families (E5 of the
-form ``C S``), whose cost ``ub`` bounds the answer; then with the generic E5 jump edges
-(first variation, :mod:`mwr.graph.jumps`) and the E8 contact edges added for every
-obstacle that a path cheaper than ``ub`` can touch (cost ≥ the shortest curve from p_I
-to p_G through ∂P_j around P_j, :mod:`mwr.graph.geodesic`); last with the E9
-touches that beat the second answer. The answer is verified again before it
+exact collision check of :mod:`mwr.collision` passes, and searches it (A* with the
+straight distance to the goal, :func:`_shortest`; the graph is a networkx graph).
+
+The scene part (E1–E4 between obstacles, the jump grids) is built once per scene
+(:func:`build_graph`); a query adds its edges to a fork of it, family by family, each
+time against the cost ``ub`` of the best path so far: the free direct words (E6, E7);
+the ``C S`` arrivals (E5) at every obstacle that a path cheaper than ``ub`` can touch (its
+cost is at least the shortest curve from p_I to p_G through ∂P_j around P_j,
+:mod:`mwr.graph.geodesic`); the generic E5 jump edges (first variation,
+:mod:`mwr.graph.jumps`); the E8 contact edges; the E9 touches. Within a family the
+candidates are collision-checked cheapest-bound first and only while they can beat
+``ub`` (:func:`_admit`; the bound is the edge's cost plus the RS distances from q_I to
+it and from it to q_G, :func:`_through_bound`), so the candidates left unchecked
+cannot change the answer; they are counted in ``counts["unchecked"]`` and are not in
+``Plan.graph``.
+The answer is verified again before it
 is returned: collision-free (primitive segments by the exact check; boundary arcs are
 free by construction, since a point of ∂P_j is at distance r from O_j and, the grown
 obstacles being disjoint, farther than r from every other O_i), the end equal to the
@@ -94,6 +103,10 @@ class Plan:
     ``status`` "optimal" means the shortest path of the graph that was built; while edge
     families are missing (module docstring) it can exceed the true optimum — check
     :attr:`jump_points` against the Lemmas (MATH.md §5) to see whether it is an extremal.
+    ``graph`` holds the scene's edges and the query's free edges that were checked (the
+    others could not shorten the path, module docstring); ``counts`` gives per family
+    (candidates, free edges in the graph), ``unchecked`` (candidates never checked),
+    ``vertices`` and ``obstacles_pruned``.
     """
 
     status: str                       # "optimal" or "infeasible"
