@@ -21,8 +21,8 @@ def geodesic_to_boundary(g, p, s: np.ndarray, pose: np.ndarray) -> np.ndarray:
     For convex P: |p − γ(s)| where γ(s) is visible from p ((p − γ)·ν ≥ 0), else the tangent
     segment from p to the nearer end of the invisible arc plus the arc along ∂P. The two
     tangent points are the roots of F(θ) = p·u(θ) − h(θ) − r in the normal angle, bracketed
-    on the grid and refined by Newton's method kept inside the bracket (bisection where a
-    step leaves it) to the rounding level. Where p is
+    on the grid and refined by Newton's method from the secant point, kept inside the
+    bracket (bisection where a step leaves it), to the rounding level. Where p is
     not strictly outside (no sign change of F) the Euclidean distance is returned. Any
     feasible path through γ(s_i) is at least this long; with the grid's 1-Lipschitz
     continuity in s it bounds paths through every s. Kept with the boundary per (point,
@@ -51,12 +51,16 @@ def _geodesic(g, p: np.ndarray, s: np.ndarray, pose: np.ndarray) -> np.ndarray:
         return d
     shape, r = g.shape, g.r
     k = np.array([leave[0], enter[0]])
-    lo, hi = theta[k], theta[(k + 1) % len(theta)]
+    k1 = (k + 1) % len(theta)
+    lo, hi = theta[k], theta[k1]
     hi = lo + np.mod(hi - lo, 2 * math.pi)
     F = lambda a: p[0] * np.cos(a) + p[1] * np.sin(a) - shape.support(a) - r              # noqa: E731
     dF = lambda a: -p[0] * np.sin(a) + p[1] * np.cos(a) - shape.support_d(a)              # noqa: E731
     flo = F(lo)
-    a = 0.5 * (lo + hi)
+    # start at the secant of the grid values of F (= f there: (p − γ)·ν with the point of normal θ)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = lo - f[k] * (hi - lo) / (f[k1] - f[k])
+    a = np.where(np.isfinite(a) & (a > lo) & (a < hi), a, 0.5 * (lo + hi))
     for _ in range(100):                          # Newton inside the bracket, else bisection
         fa = F(a)
         same = (fa >= 0) == (flo >= 0)
