@@ -126,12 +126,16 @@ def contact_edges(name: str, q, j: int, bj: GrownBoundary, b: float, other=None,
     the direct paths q → contact → rotation → RS word → other of :func:`_rotate_then_word`
     (``bound`` goes to it); for every (k, ∂P_k) of ``boundaries``, the paths q → contact →
     rotation → one swing tangent to ∂P_k of :func:`_tangent_swings`, ending at a vertex,
-    with the RS words from that vertex to the other terminal.
+    with the RS words from that vertex to the other terminal. A contact from which no
+    path to the other terminal can beat ``bound`` (its cost plus the straight distance
+    on) gives nothing.
     """
     out = []
     for seg in first_contacts(q, bj, b):
         path = Path(tuple(float(v) for v in q), (seg,), b)
         e = path.end
+        if other is not None and seg.cost(b) + math.hypot(e[0] - other[1][0], e[1] - other[1][1]) > bound:
+            continue                  # every continuation to the other terminal is at least the straight distance
         s, _ = bj.nearest(np.array(e[:2]))
         s = float(s)
         tau = float(bj.heading(s))
