@@ -104,7 +104,9 @@ class Plan:
     families are missing (module docstring) it can exceed the true optimum — check
     :attr:`jump_points` against the Lemmas (MATH.md §5) to see whether it is an extremal.
     ``graph`` holds the scene's edges and the query's free edges that were checked (the
-    others could not shorten the path, module docstring); ``counts`` gives per family
+    others could not shorten the path, module docstring); it is frozen, and its edge data
+    dicts are shared with the cached scene graph (copy it with ``nx.Graph(plan.graph)`` to
+    change it). ``counts`` gives per family
     (candidates, free edges in the graph), ``unchecked`` (candidates never checked),
     ``vertices`` and ``obstacles_pruned``.
     """
@@ -127,8 +129,8 @@ class Plan:
 class SceneGraph:
     """The scene-only part of the graph: boundary vertices, the free E1/E2/E3 edges and the E4 edges between them.
 
-    ``graph`` holds all of them (nodes "I" and "G" without edges); a query copies it
-    and adds its own edges.
+    ``graph`` holds all of them (nodes "I" and "G" without edges), frozen; a query forks
+    it (sharing the edge data) and adds its own edges.
     """
 
     scene: Scene
@@ -207,6 +209,7 @@ def build_graph(scene: Scene) -> SceneGraph:
     e2_kept = int(np.sum(chosen >= 0))
     t2 = time.perf_counter()
     graph, e4 = _graph(keep, scene, b)
+    nx.freeze(graph)                           # queries fork it (_fork), never change it
     for j in range(n):                         # the jump grids of every query (mwr.graph.jumps) depend on the scene only
         _grid_poses(scene.grown(j), b)
     t3 = time.perf_counter()
@@ -329,7 +332,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
     counts["obstacles_pruned"] = skipped
     if nodes is None:
-        return Plan("infeasible", math.inf, None, graph, reason="no path in the graph (no free edge chain)",
+        return Plan("infeasible", math.inf, None, nx.freeze(graph), reason="no path in the graph (no free edge chain)",
                     counts=counts)
     path = _assemble(graph, nodes, q0, b).simplified(tol=0.0)
     t4 = time.perf_counter()
@@ -338,7 +341,8 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     t5 = time.perf_counter()
     timings = {"scene_graph": t1 - t_start, "query_edges": t2 - t1, "graph": t3 - t2, "search": t4 - t3,
                "verify": t5 - t4, "total": t5 - t_start}
-    return Plan("optimal", path.cost, path, graph, tuple(jump_points(path, scene)), timings=timings, counts=counts)
+    return Plan("optimal", path.cost, path, nx.freeze(graph), tuple(jump_points(path, scene)), timings=timings,
+                counts=counts)
 
 
 def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:

@@ -86,6 +86,7 @@ def test_free_space_plan_is_the_rs_optimum():
 def test_queries_leave_the_scene_graph_and_each_other_unchanged():
     """A query adds its edges to a fork of the cached scene graph: the scene graph, and the answers of
     later queries, are those of a fresh scene."""
+    import networkx as nx
     sc = scenes.load("mixed_shapes")
     sg = mwr.build_graph(sc)
     before = sorted((repr(u), repr(v), d["cost"], d["family"]) for u, v, d in sg.graph.edges(data=True))
@@ -94,6 +95,7 @@ def test_queries_leave_the_scene_graph_and_each_other_unchanged():
     queries = [(sc.start, sc.goal), (sc.goal, sc.start), (sc.start, (x1, y1, t1 + 1.3)), ((x0, y0, t0 - 2.0), sc.goal)]
     costs = [plan(sc, a, z).cost for a, z in queries]
     assert mwr.build_graph(sc) is sg
+    assert nx.is_frozen(sg.graph) and nx.is_frozen(plan(sc).graph)
     assert sorted((repr(u), repr(v), d["cost"], d["family"]) for u, v, d in sg.graph.edges(data=True)) == before
     fresh = [plan(scenes.load("mixed_shapes"), a, z).cost for a, z in queries]
     np.testing.assert_allclose(costs, fresh, rtol=1e-12)
