@@ -451,7 +451,8 @@ def _through_bound(pool: CandidatePool, q0, q1, b: float) -> np.ndarray:
     via = np.empty(n)
     via[i_a], via[i_b] = part[0], part[1]
     via[i_c] = np.minimum(part[2] + part[3], part[4] + part[5])
-    return pool.cost + via - 1e-3 * math.sqrt(b)
+    # a gap g between edges changes d by about 2√2·√(b·g) < √(10·b·g); ten gaps of the largest size
+    return pool.cost + via - 10.0 * math.sqrt(10.0 * b * _JUNCTION_TOL)
 
 
 def _admit(graph: nx.Graph, pool: CandidatePool, scene: Scene, b: float, q0, q1, cost: float, nodes,
@@ -556,7 +557,7 @@ def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:
     for a, z in zip(nodes, nodes[1:]):
         data = graph.edges[a, z]
         piece = data["path"] if data["tail"] == a else data["path"].reversed()
-        path = path.concatenate(piece, tol=1e-9)
+        path = path.concatenate(piece, tol=_JUNCTION_TOL)
     return path
 
 
