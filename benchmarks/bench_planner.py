@@ -16,6 +16,7 @@ Run: ``python benchmarks/bench_planner.py [--budget 2 10] [--planner BITstar] [-
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import statistics
@@ -39,16 +40,26 @@ def families(counts: dict) -> list[str]:
     return sorted((k for k in counts if k[:1] == "E" and k[1:].isdigit()), key=lambda k: int(k[1:]))
 
 
+def timed(f):
+    """(f(), seconds) — as ``timeit`` does: garbage collected before, the collector off while timing.
+
+    The benchmark keeps many scenes' caches alive; a full collection of them would land
+    on whichever query happens to run then.
+    """
+    gc.collect()
+    gc.disable()
+    try:
+        t = time.perf_counter()
+        out = f()
+        return out, time.perf_counter() - t
+    finally:
+        gc.enable()
+
+
 def timed_plan(scene, repeat: int):
     """Cold plan (graph built inside) and the median of ``repeat`` warm queries."""
-    t = time.perf_counter()
-    p = mwr.plan(scene)
-    cold = time.perf_counter() - t
-    warm = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        mwr.plan(scene)
-        warm.append(time.perf_counter() - t)
+    p, cold = timed(lambda: mwr.plan(scene))
+    warm = [timed(lambda: mwr.plan(scene))[1] for _ in range(repeat)]
     return p, cold, statistics.median(warm) if warm else math.nan
 
 
@@ -110,7 +121,8 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
     print()
     print("(b) scaling on random scenes (random_scene(seed, n)); build = build_graph on a fresh scene, "
           "query = the first mwr.plan on the built scene (nothing of the query cached yet), "
-          f"warm = median of {repeat} more of the same query (1 for n >= 20); counts kept/candidates, means over seeds")
+          f"warm = median of {repeat} more of the same query (1 for n >= 20); counts kept/candidates, means over seeds; "
+          "garbage collected before each timing and off during it, as timeit does")
     rows, printed_header = [], False
     for n in sizes:
         builds, queries, warms, totals, verts, edges = [], [], [], [], [], []
@@ -118,17 +130,9 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
         seeds = seeds_for(n)
         for seed in seeds:
             scene = random_scene(seed, n)
-            t = time.perf_counter()
-            mwr.build_graph(scene)
-            build = time.perf_counter() - t
-            t = time.perf_counter()
-            p = mwr.plan(scene)
-            query = time.perf_counter() - t
-            q = []
-            for _ in range(max(1, repeat if n < 20 else 1)):
-                t = time.perf_counter()
-                p = mwr.plan(scene)
-                q.append(time.perf_counter() - t)
+            _, build = timed(lambda: mwr.build_graph(scene))
+            p, query = timed(lambda: mwr.plan(scene))
+            q = [timed(lambda: mwr.plan(scene))[1] for _ in range(max(1, repeat if n < 20 else 1))]
             builds.append(build)
             queries.append(query)
             warms.append(statistics.median(q))

@@ -283,10 +283,10 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     to_goal = _to_goal(scene, q0, q1)
     # a path touching P_j costs at least the length of its centre's trace through ∂P_j (_touch_bound):
     # the E5 C S edges are built only for obstacles that a path cheaper than the free direct words can touch
-    touch_lb = [_touch_bound(g, b, q0, q1) for _, g in boundaries]
+    touches_p = _touch_test(boundaries, b, q0, q1)
     direct = CandidatePool.of(direct_edges(q0, q1, b))
     first_direct = _admit(graph, direct, scene, b, q0, q1, math.inf, None, heuristic=to_goal)
-    reach = [(j, g) for j, g in boundaries if touch_lb[j] <= first_direct.cost + 1e-9]
+    reach = [(j, g) for j, g in boundaries if touches_p(j, first_direct.cost)]
     terminals = CandidatePool.joined(terminal_pools([("I", q0), ("G", q1)], reach, b))
     first = _admit(graph, terminals, scene, b, q0, q1, first_direct.cost, first_direct.nodes, heuristic=to_goal)
     ub = first.cost
@@ -294,7 +294,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
 
     # generic E5 (first variation, mwr.graph.jumps) only where a path touching P_j can beat ub, then
     # E8 (contacts) where one can beat the cost after E5
-    tasks = [(name, q, j, g, other) for j, g in boundaries if touch_lb[j] <= ub + 1e-9
+    tasks = [(name, q, j, g, other) for j, g in boundaries if touches_p(j, ub)
              for name, q, other in (("I", q0, q1), ("G", q1, q0))]
     skipped = len(boundaries) - len(tasks) // 2
     grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
@@ -303,7 +303,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     ub_j = second_jumps.cost
     contacts = []
     for j, g in boundaries:
-        if touch_lb[j] <= ub_j + 1e-9:
+        if touches_p(j, ub_j):
             for name, q, other, oname in (("I", q0, q1, "G"), ("G", q1, q0, "I")):
                 contacts += contact_edges(name, q, j, g, b, other=(oname, other), bound=ub_j + 1e-9,
                                           boundaries=boundaries)
@@ -311,7 +311,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     second = _admit(graph, contacts, scene, b, q0, q1, second_jumps.cost, second_jumps.nodes, heuristic=to_goal)
     # E9 touches (mwr.graph.touches) against the second search's cost
     ub2 = second.cost
-    near = [(j, scene.grown(j)) for j in range(len(scene.obstacles)) if touch_lb[j] <= ub2 + 1e-9]
+    near = [(j, g) for j, g in boundaries if touches_p(j, ub2)]
     touches = (touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene, cache=grid,
                            free_segments=lambda *rows: _segments_free(*rows, scene))
                if near else [])
@@ -373,6 +373,33 @@ def _touch_bound(g, b: float, q0, q1) -> float:
     h = g.length / len(s)
     d = geodesic_to_boundary(g, q0, s, pose) + geodesic_to_boundary(g, q1, s, pose)
     return float(d.min()) - h
+
+
+def _touch_test(boundaries, b: float, q0, q1):
+    """``can(j, cost)``: whether a path from q0 to q1 touching ∂P_j can cost at most ``cost`` (+1e-9).
+
+    First by the straight-line version of :func:`_touch_bound` (min over the jump grid of
+    |p0 − γ| + |γ − p1|, minus h: also 2-Lipschitz, and below the geodesic), and only
+    where that cannot decide by :func:`_touch_bound` itself; both are kept per obstacle.
+    """
+    cheap: dict = {}
+    exact: dict = {}
+    p0, p1 = np.asarray(q0[:2], dtype=float), np.asarray(q1[:2], dtype=float)
+
+    def can(j: int, cost: float) -> bool:
+        g = boundaries[j][1]
+        if j not in cheap:
+            s, pose = _grid_poses(g, b)
+            d = np.hypot(*(pose[:, :2] - p0).T) + np.hypot(*(pose[:, :2] - p1).T)
+            cheap[j] = float(d.min()) - g.length / len(s)
+        if cheap[j] > cost + 1e-9:
+            return False
+        if math.isinf(cost):
+            return True
+        if j not in exact:
+            exact[j] = _touch_bound(g, b, q0, q1)
+        return exact[j] <= cost + 1e-9
+    return can
 
 
 def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float) -> list[Candidate]:
