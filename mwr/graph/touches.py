@@ -46,7 +46,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..collision import batch_clearance
-from ..path import Path, Segment
+from ..path import _PIVOT, _TURN, Path, Segment
 from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, to_local
 from .edges import Candidate, Vertex
 from .geodesic import geodesic_to_boundary
@@ -184,10 +184,6 @@ def touch_edges(q0, q1, boundaries, b: float, bound: float, free_mask, *, scene=
             relaxed = bool(more)
             out += more
     return out
-
-
-_TURN = {"S": 0.0, "P": 1.0, "L": 1.0, "R": -1.0}       # heading change per unit amount (mwr.path)
-_PIVOT = {"S": 0.0, "P": 0.0, "L": 1.0, "R": -1.0}      # signed pivot offset along n(θ), in units of b
 
 
 def _words_free(words: np.ndarray, starts: np.ndarray, ends: np.ndarray, b: float, free_segments) -> np.ndarray:
