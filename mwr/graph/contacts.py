@@ -58,7 +58,7 @@ def first_contacts(q, bj: GrownBoundary, b: float) -> list[Segment]:
     p = np.array([x, y])
     n = np.array([-math.sin(th), math.cos(th)])
     u = np.array([math.cos(th), math.sin(th)])
-    motions = []                                   # (kind, pivot or None, sign, parameter grid)
+    motions = []                # (kind, pivot or None, start angle (swings) or gear (straights), parameter grid)
     for kind, side in (("L", 1.0), ("R", -1.0)):
         w = p + side * b * n
         if float(bj.signed_distance(w)) > b:
