@@ -198,11 +198,8 @@ def build_graph(scene: Scene) -> SceneGraph:
             e3 += equal_angle_edges(j, scene.grown(j), k, scene.grown(k), b)
     t1 = time.perf_counter()
 
-    def check(starts, kinds, amounts):
-        return batch_clearance(starts, kinds, amounts, b, scene.obstacles, scene.robot.r, contact=False,
-                               exact_min=False).free
     # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
-    free1, free3, chosen = scene_free(e1, e3, e2_groups, check)
+    free1, free3, chosen = scene_free(e1, e3, e2_groups, lambda *rows: _segments_free(*rows, scene))
     keep = [c for c, ok in zip(e1, free1) if ok]
     keep += [c for c, ok in zip(e3, free3) if ok]
     keep += [g.candidate(int(i)) for g, i in zip(e2_groups, chosen) if i >= 0]
@@ -609,13 +606,6 @@ def _verify(path: Path, scene: Scene, goal) -> None:
             raise MwrError(f"internal: planned segment {sub[i][1]} collides (clearance {res.min_clearance[i]:.3g})")
 
 
-def _on_boundary(scene: Scene, point) -> tuple[int, float]:
-    """(index, |m|) of the grown obstacle whose boundary is nearest to ``point``."""
-    m = np.array([scene.grown(i).signed_distance(np.asarray(point[:2])) for i in range(len(scene.obstacles))])
-    j = int(np.argmin(np.abs(m)))
-    return j, float(abs(m[j]))
-
-
 def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
     """Jump points of a planned path: every junction where a free piece meets ∂P_j.
 
@@ -639,7 +629,7 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
         seg = segs[k]
         if isinstance(seg, BoundarySegment):
             return "tangent"
-        if seg.kind == "P" and _on_boundary(scene, q[k])[1] <= 1e-7:
+        if seg.kind == "P" and scene.nearest_boundary(q[k])[1] <= 1e-7:
             return "rotation"
         return None
 
@@ -662,7 +652,7 @@ def jump_points(path: Path, scene: Scene) -> list[JumpPoint]:
             if idx == 0 or idx == len(segs):
                 continue
             point = q[idx]
-            j, dist = _on_boundary(scene, point)
+            j, dist = scene.nearest_boundary(point)
             if dist > 1e-7:
                 continue
             kind = "touch" if idx in touches else (kinds[idx] if joins else kinds[idx - 1])

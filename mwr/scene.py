@@ -285,6 +285,17 @@ class Scene:
         d = np.min(np.stack([np.asarray(o.signed_distance(p), dtype=float) for o in self.obstacles]), axis=0)
         return d - self.robot.r
 
+    def nearest_boundary(self, point) -> tuple[int, float]:
+        """(i, |m_i(p)|) for the grown obstacle whose boundary ∂P_i is nearest to the point (x, y[, θ]).
+
+        m_i is the signed distance to ∂P_i (:meth:`grown`); the planner uses this to find
+        which obstacle a junction of a path touches.
+        """
+        p = np.asarray(point, dtype=float)[:2]
+        m = np.abs([float(self.grown(i).signed_distance(p)) for i in range(len(self.obstacles))])
+        i = int(np.argmin(m))
+        return i, float(m[i])
+
     def is_free(self, q):
         """Whether the robot centred at q (x, y[, θ]) is free (touching allowed, rounding allowance included).
 

@@ -546,3 +546,15 @@ def test_scaling_recurses_into_nested_shapes():
 def test_top_level_exports():
     assert mwr.Scene is Scene and mwr.load_scene is load_scene
     assert {"Scene", "load_scene", "scenes"} <= set(mwr.__all__)
+
+
+def test_nearest_boundary_names_the_obstacle_a_point_touches():
+    sc = Scene(Robot(b=0.3, r=0.5), [Disc((0.0, 0.0), 1.0), Ellipse((5.0, 0.0), (1.5, 0.7), 0.4)],
+               start=(-3.0, 0.0, 0.0), goal=(8.0, 0.0, 0.0))
+    for i in range(2):
+        g = sc.grown(i)
+        for s in np.linspace(0, g.length, 7)[:-1]:
+            j, m = sc.nearest_boundary(tuple(g.point(s)) + (0.3,))
+            assert j == i and m <= 1e-9
+    j, m = sc.nearest_boundary((2.0, 0.0))         # 0.5 outside ∂P_0 (radius 1.5), farther from ∂P_1
+    assert j == 0 and m == pytest.approx(0.5, abs=1e-12)

@@ -274,8 +274,7 @@ def _two_touches(q0, q1, j, g, c, x, w, pieces, b, free_mask, scene) -> list[Can
     if not later:
         return []
     p2 = q[later[0]]
-    m = np.array([scene.grown(i).signed_distance(p2[:2]) for i in range(len(scene.obstacles))])
-    k = int(np.argmin(np.abs(m)))
+    k, _ = scene.nearest_boundary(p2)
     gk = scene.grown(k)
     s2, _ = gk.nearest(p2[:2])
     s2 = float(s2)
