@@ -54,7 +54,10 @@ import numpy as np
 
 from . import _validate
 from .boundary_motion import BoundarySegment
+from .certificate import Certificate
+from .chain_search import Resolution
 from .collision import FREE_TOL, batch_clearance
+from .completion import complete
 from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.contacts import contact_edges
@@ -119,6 +122,7 @@ class Plan:
     reason: str = ""
     timings: dict = field(default_factory=dict)
     counts: dict = field(default_factory=dict)
+    certificate: Certificate | None = None
 
     @property
     def word(self) -> str:
@@ -243,7 +247,8 @@ def _fork(graph: nx.Graph) -> nx.Graph:
     return out
 
 
-def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
+def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
+         resolution: Resolution | None = Resolution(), slack: float = 0.0) -> Plan:
     """Minimum wheel-rotation path from ``start`` to ``goal`` among the scene's obstacles.
 
     Parameters
@@ -254,12 +259,20 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
         Default: the scene's own start and goal.
     verify : bool
         Re-check the answer (collision, endpoint, cost) before returning it (default True).
+    resolution : mwr.chain_search.Resolution or None
+        Sampling of the bounded chain search run after the edge families
+        (:mod:`mwr.completion`); ``None`` skips the search (polishing and the restarts
+        from contacts still run).
+    slack : float
+        The chain search looks for chains cheaper than (1 + slack)·U, U the best cost so
+        far (default 0: only strictly cheaper sampled chains).
 
     Returns
     -------
     Plan
-        ``status`` "optimal" with the path, or "infeasible" with a ``reason`` (start or goal
-        in collision). Invalid input raises the documented :mod:`mwr.errors` exception.
+        ``status`` "optimal" with the path and its :class:`~mwr.certificate.Certificate`,
+        or "infeasible" with a ``reason`` (start or goal in collision). Invalid input
+        raises the documented :mod:`mwr.errors` exception.
     """
     t_start = time.perf_counter()
     if not isinstance(scene, Scene):
@@ -271,6 +284,37 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
         if m < -FREE_TOL:
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
+    fam = _families(scene, q0, q1)
+    if fam.path is None:
+        return Plan("infeasible", math.inf, None, fam.graph, reason="no path in the graph (no free edge chain)",
+                    counts=fam.counts)
+    t4 = time.perf_counter()
+    done = complete(scene, fam.path, q0, q1, resolution=resolution, slack=slack,
+                    families=lambda qa, qb: _families(scene, qa, qb).path)
+    path = done.path
+    t5 = time.perf_counter()
+    if verify:
+        _verify(path, scene, q1)
+    jps = tuple(jump_points(path, scene))
+    t6 = time.perf_counter()
+    timings = {**fam.timings, "families": t4 - t_start, **done.timings, "verify": t6 - t5, "total": t6 - t_start}
+    return Plan("optimal", path.cost, path, fam.graph, jps, timings=timings, counts=fam.counts,
+                certificate=done.certificate(jps))
+
+
+@dataclass(frozen=True)
+class _Families:
+    """The edge families' answer to one query: the graph's shortest path (None: none), the graph, counts, timings."""
+
+    path: Path | None
+    graph: nx.Graph
+    counts: dict
+    timings: dict
+
+
+def _families(scene: Scene, q0, q1) -> _Families:
+    """The visibility-graph query of the module docstring (the families E1–E9 and the graph search)."""
+    t_start = time.perf_counter()
     b = scene.robot.b
     sg = build_graph(scene)
     t1 = time.perf_counter()
@@ -328,18 +372,10 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True) -> Plan:
     counts["unchecked"] = sum(st.unchecked for st in stages)
     counts["vertices"] = sum(isinstance(v, Vertex) for v in graph.nodes)
     counts["obstacles_pruned"] = skipped
-    if nodes is None:
-        return Plan("infeasible", math.inf, None, nx.freeze(graph), reason="no path in the graph (no free edge chain)",
-                    counts=counts)
-    path = _assemble(graph, nodes, q0, b).simplified(tol=0.0)
+    path = None if nodes is None else _assemble(graph, nodes, q0, b).simplified(tol=0.0)
     t4 = time.perf_counter()
-    if verify:
-        _verify(path, scene, q1)
-    t5 = time.perf_counter()
-    timings = {"scene_graph": t1 - t_start, "query_edges": t2 - t1, "graph": t3 - t2, "search": t4 - t3,
-               "verify": t5 - t4, "total": t5 - t_start}
-    return Plan("optimal", path.cost, path, nx.freeze(graph), tuple(jump_points(path, scene)), timings=timings,
-                counts=counts)
+    timings = {"scene_graph": t1 - t_start, "query_edges": t2 - t1, "graph": t3 - t2, "search": t4 - t3}
+    return _Families(path, nx.freeze(graph), counts, timings)
 
 
 def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:

@@ -41,7 +41,7 @@ import numpy as np
 from . import _validate
 from .path import Path, Segment
 
-__all__ = ["free_distance", "shortest_free_path", "free_paths", "FreePath", "to_local", "candidate_costs",
+__all__ = ["free_distance", "shortest_free_path", "shortest_free_paths", "free_paths", "FreePath", "to_local", "candidate_costs",
            "candidate_path"]
 
 _PI = math.pi
@@ -477,6 +477,30 @@ def candidate_costs(q0, q1, b: float) -> np.ndarray:
         for i, total in _length_terms(_NumpyOps, x, y, phi):
             out[:, i] = total
     return b * out
+
+
+def shortest_free_paths(q0, q1, b: float) -> list[Path]:
+    """:func:`shortest_free_path` for a batch of pairs (q0, q1 broadcast to (N, 3)), vectorised over the pairs.
+
+    The shortest candidate of every pair is found by :func:`candidate_costs` and its
+    amounts by one :func:`candidate_amounts` call; zero-length segments are dropped. No
+    validation (internal batch use); equals :func:`shortest_free_path` pair by pair
+    (tested).
+    """
+    q0, q1 = np.broadcast_arrays(np.atleast_2d(np.asarray(q0, dtype=float)), np.atleast_2d(np.asarray(q1, dtype=float)))
+    if not len(q0):
+        return []
+    costs = candidate_costs(q0, q1, b)
+    best = np.argmin(np.where(np.isnan(costs), np.inf, costs), axis=1)
+    x, y, phi = (np.ascontiguousarray(v, dtype=float) for v in to_local(q0, q1, b))
+    amounts = candidate_amounts(best, x, y, phi)
+    out = []
+    for i, k in enumerate(best.tolist()):
+        kinds = CANDIDATES[k].kinds
+        segs = tuple(Segment(kd, float(a) * (b if kd == "S" else 1.0)) for kd, a in zip(kinds, amounts[i])
+                     if a != 0.0)
+        out.append(Path(tuple(float(v) for v in q0[i]), segs, b))
+    return out
 
 
 def candidate_path(index: int, q0, q1, b: float) -> Path:

@@ -1,0 +1,88 @@
+"""What ``Plan.status == "optimal"`` certifies (docs/theory.md, "What the certificate says").
+
+A :class:`Certificate` records, for one planned query:
+
+* the cost the edge families found, and what polishing and the chain search did to it;
+* the chain search's resolution, its bound, whether it was **exhaustive** below that
+  bound (it ran to its end: no sampled chain cheaper than the bound was left
+  unexplored), and how many configurations it had, kept in its tube and expanded;
+* the returned path read as a contact chain, with the polish result (gradient of the
+  chain's exact cost in its events' parameters: the jump conditions);
+* the PMP and lemma checks at every event (from the plan's jump points): the tangent
+  heading at arc ends and touches (Lemma 3), λ3 = 0 there for tight pieces (Lemma 4),
+  and the control law (24) with |φ_i| ≤ 1 on every free piece.
+
+What it proves: the path is feasible (exact collision check) and its cost is exact; it is
+the optimum of the families' graph joined with the sampled chain graph at the stated
+resolution (nothing in that graph below the bound was missed, when ``exhaustive``); its
+free pieces are extremals and its events satisfy the first-order conditions to the
+printed residuals. What it does not prove: global optimality among all paths — a
+cheaper chain whose events fall between the samples by more than the sampling can
+resolve is not excluded. Finer resolutions narrow that gap (:mod:`mwr.chain_search`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["Certificate", "lemma_checks"]
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The evidence behind one plan (module docstring). Costs are wheel rotation; counts are configurations."""
+
+    families_cost: float              # the edge families' shortest path
+    polished_cost: float              # after polishing the families' chain
+    search_cost: float                # the cheapest sampled chain the search found below its bound (inf: none)
+    final_cost: float
+    source: str                       # "families", "polish" or "chain search": where the returned path came from
+    resolution: object                # mwr.chain_search.Resolution (None: search off)
+    bound: float                      # the search looked for chains cheaper than this
+    exhaustive: bool
+    configurations: int
+    tube: int                         # configurations with d(I, v) + d(v, G) < bound
+    expanded: int
+    checked: int                      # free-piece edges collision-checked
+    chain: object                     # the returned path as an mwr.chain.Chain
+    gradient_norm: float              # |∂J/∂x| of that chain at its parameters (central differences)
+    max_tangent_error: float          # Lemma 3 at arc ends and touches
+    max_lambda3: float                # Lemma 4: |λ3| at tangent jump points of tight pieces
+    max_residual: float               # control law (24) on the free pieces
+    max_abs_phi: float                # max |φ_i| on the free pieces (≤ 1)
+
+    @property
+    def improved(self) -> bool:
+        """Whether polishing or the chain search found something cheaper than the families."""
+        return self.final_cost < self.families_cost - 1e-12
+
+    def summary(self) -> str:
+        res = self.resolution
+        lines = [f"families {self.families_cost:.9f}, polished {self.polished_cost:.9f}, "
+                 f"chain search {self.search_cost:.9f}: returned {self.final_cost:.9f} (from {self.source})"]
+        if res is not None:
+            lines.append(f"chain search at spacing {res.spacing:g}·b, {res.headings} headings: "
+                         f"{'exhaustive' if self.exhaustive else 'NOT exhaustive'} below {self.bound:.9f}; "
+                         f"{self.configurations} configurations, {self.tube} in the tube, {self.expanded} expanded, "
+                         f"{self.checked} free pieces checked")
+        lines.append(f"chain {self.chain.kinds or '(free)'}; |∂J/∂x| = {self.gradient_norm:.2e}; "
+                     f"Lemma 3 {self.max_tangent_error:.1e}, Lemma 4 |λ3| {self.max_lambda3:.1e}, "
+                     f"law (24) residual {self.max_residual:.1e}, max|φ| {self.max_abs_phi:.9f}")
+        return "\n".join(lines)
+
+
+def lemma_checks(jump_points) -> tuple[float, float, float, float]:
+    """(max tangent error, max |λ3| at tight tangent jumps, max control-law residual, max |φ|) over jump points."""
+    terr = lam = res = phi = 0.0
+    for jp in jump_points:
+        if jp.kind in ("tangent", "touch"):
+            terr = max(terr, jp.tangent_error)
+        ext = jp.free_piece
+        if ext is None or ext.kind == "trivial":
+            continue
+        res = max(res, float(ext.residual))
+        phi = max(phi, float(ext.max_abs_phi))
+        if jp.kind == "tangent" and ext.kind == "tight" and jp.lambda3 is not None:
+            lam = max(lam, abs(jp.lambda3))
+    return terr, lam, res, phi if phi else math.nan

@@ -1,0 +1,151 @@
+"""The planner's completeness stage: polish the families' chain, search the sampled chains, polish what they find.
+
+After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
+
+1. the path is read as a contact chain (:meth:`mwr.chain.Chain.from_path`) and polished
+   (:func:`mwr.polish.polish`): its events' parameters move to the stationary point of
+   the exact chain cost, keeping the path collision-free;
+1b. restarts from contacts: at every rotation in place at a contact, the families are run
+   again from the configuration after the rotation to the goal (and from the start to the
+   configuration before it), and the joined paths polished — a contact that the families
+   reach is then a terminal with every family of its own (the cheap partial step of the
+   chain search);
+2. the bounded chain search (:func:`mwr.chain_search.chain_search`) looks for a chain of
+   sampled contact configurations cheaper than ``U·(1 + slack)``, with the polished
+   chain's own contacts and the start's and goal's nearest boundary points added to the
+   samples (so that starts and goals right at an obstacle are resolved);
+3. the chain it finds (if any) is polished; the cheapest free result is returned.
+
+Every path this returns is an exact path (RS words, rotations, boundary arcs) that the
+exact collision check passed; the planner verifies it once more.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .certificate import Certificate, lemma_checks
+from .chain import Chain
+from .chain_search import Resolution, chain_search
+from .path import Path, Segment
+from .polish import polish
+
+__all__ = ["Completion", "complete"]
+
+
+@dataclass(frozen=True)
+class Completion:
+    path: Path
+    source: str
+    families_cost: float
+    polished_cost: float
+    search: object                    # SearchResult or None
+    chain: Chain
+    gradient_norm: float
+    resolution: Resolution | None
+    timings: dict
+
+    def certificate(self, jump_points) -> Certificate:
+        """The plan's :class:`~mwr.certificate.Certificate`, with the lemma checks from its jump points."""
+        s = self.search
+        terr, lam, res, phi = lemma_checks(jump_points)
+        return Certificate(
+            families_cost=self.families_cost, polished_cost=self.polished_cost,
+            search_cost=s.cost if s is not None else math.inf, final_cost=self.path.cost, source=self.source,
+            resolution=self.resolution if s is not None else None, bound=s.bound if s is not None else math.nan,
+            exhaustive=bool(s.exhaustive) if s is not None else False,
+            configurations=s.nodes if s is not None else 0, tube=s.tube if s is not None else 0,
+            expanded=s.expanded if s is not None else 0, checked=s.checked if s is not None else 0,
+            chain=self.chain, gradient_norm=self.gradient_norm, max_tangent_error=terr, max_lambda3=lam,
+            max_residual=res, max_abs_phi=phi)
+
+
+def _extra_samples(scene, chain: Chain, q0, q1) -> list:
+    """Samples to add to the search: the chain's contacts (with their headings) and the terminals' nearest ∂P points."""
+    out = []
+    for ev in chain.events:
+        if ev.kind == "rotation":
+            out.append((ev.obstacle, ev.s, (ev.theta_a, ev.theta_b)))
+        elif ev.kind == "arc":
+            out += [(ev.obstacle, ev.s, ()), (ev.obstacle, ev.s + ev.ds, ())]
+        else:
+            out.append((ev.obstacle, ev.s, ()))
+    b = scene.robot.b
+    for q in (q0, q1):
+        for j in range(len(scene.obstacles)):
+            g = scene.grown(j)
+            s, m = g.nearest(np.array([q[:2]]))
+            if float(m[0]) <= 4 * b:
+                out.append((j, float(s[0]), (float(q[2]), float(q[2]) + math.pi)))
+    return out
+
+
+def _gain(best: Path) -> float:
+    """A path replaces ``best`` only if cheaper by more than rounding (1e-12 relative), so ties keep the families' path."""
+    return best.cost - 1e-12 * (1.0 + best.cost)
+
+
+def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
+    """Paths through each contact rotation of ``path`` with the families re-run from/to the contact (step 1b)."""
+    out = []
+    q = path.junctions
+    for k, seg in enumerate(path.segments):
+        if not (isinstance(seg, Segment) and seg.kind == "P") or not scene.obstacles:
+            continue
+        if scene.nearest_boundary(q[k])[1] > 1e-7:
+            continue
+        head = Path(path.start, path.segments[:k + 1], path.b)
+        tail = families(tuple(q[k + 1]), q1)
+        if tail is not None:
+            out.append(head.concatenate(tail, tol=1e-9))
+        lead = families(q0, tuple(q[k]))
+        if lead is not None:
+            rest = Path(tuple(q[k]), path.segments[k:], path.b)
+            out.append(lead.concatenate(rest, tol=1e-9))
+    return out
+
+
+def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resolution(), slack: float = 0.0,
+             families=None, max_expansions: int | None = None) -> Completion:
+    """Stages 1–3 of the module docstring from the families' ``path``.
+
+    ``families(qa, qb)`` returns the families' path between two configurations (or None),
+    for the restarts of step 1b (skipped without it); ``resolution=None`` skips the search.
+    """
+    t0 = time.perf_counter()
+    families_cost = path.cost
+    chain0 = Chain.from_path(path, scene)
+    pol0 = polish(chain0, scene)
+    best, source, best_chain, grad = path, "families", chain0, pol0.gradient_norm
+    if pol0.path is not None and pol0.path.cost < _gain(best):
+        best, source, best_chain = pol0.path, "polish", pol0.chain
+    polished = best.cost
+    t1 = time.perf_counter()
+    if families is not None:
+        for cand in _restarts(scene, best, q0, q1, families):
+            pol = polish(Chain.from_path(cand, scene), scene)
+            for p, ch, gr in ((cand, None, math.nan), (pol.path, pol.chain, pol.gradient_norm)):
+                if p is not None and p.cost < _gain(best):
+                    best, source, best_chain, grad = p, "restart", ch or Chain.from_path(p, scene), gr
+    t2 = time.perf_counter()
+    search = None
+    t3 = t4 = t2
+    if resolution is not None and scene.obstacles:
+        search = chain_search(scene, q0, q1, bound=best.cost * (1.0 + slack) + 1e-12, resolution=resolution,
+                              extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions)
+        t3 = time.perf_counter()
+        if search.path is not None:
+            if search.path.cost < _gain(best):
+                best, source, best_chain, grad = search.path, "chain search", search.chain, math.nan
+            pol = polish(search.chain, scene)
+            if pol.path is not None and pol.path.cost < _gain(best):
+                best, source, best_chain, grad = pol.path, "chain search", pol.chain, pol.gradient_norm
+        t4 = time.perf_counter()
+    if math.isnan(grad):
+        grad = polish(best_chain, scene).gradient_norm
+    timings = {"polish": (t1 - t0) + (t4 - t3), "restarts": t2 - t1, "chain_search": t3 - t2}
+    return Completion(best, source, families_cost, polished, search, best_chain, grad, resolution, timings)
