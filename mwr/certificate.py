@@ -62,7 +62,7 @@ class Certificate:
         lines = [f"families {self.families_cost:.9f}, polished {self.polished_cost:.9f}, "
                  f"chain search {self.search_cost:.9f}: returned {self.final_cost:.9f} (from {self.source})"]
         if res is not None:
-            lines.append(f"chain search at spacing {res.spacing:g}·b, {res.headings} headings: "
+            lines.append(f"chain search at {res.samples_per_b} samples per b, {res.headings} headings: "
                          f"{'exhaustive' if self.exhaustive else 'NOT exhaustive'} below {self.bound:.9f}; "
                          f"{self.configurations} configurations, {self.tube} in the tube, {self.expanded} expanded, "
                          f"{self.checked} free pieces checked")

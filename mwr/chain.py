@@ -244,13 +244,21 @@ def free_piece_candidates(q0, q1, b: float, *, exhaustive: bool = True, tol: flo
     """The obstacle-free optimal paths from q0 to q1 that a chain may use, cheapest word first.
 
     Every RS word whose cost is within ``tol`` (relative) of the RS distance, then (with
-    ``exhaustive``) the loose paths where b|Δθ| is that distance (:func:`mwr.loose.loose_paths`).
+    ``exhaustive``) the loose paths where b|Δθ| is that distance (:func:`mwr.loose.loose_paths`)
+    that end at q1 to rounding (1e-12; the loose construction's own tolerance is 1e-9).
     """
     d = float(free_distance(q0, q1, b))
     cap = d * (1.0 + tol) + tol * b
-    out = [fp.path for fp in free_paths(q0, q1, b, max_cost=cap) if fp.cost <= cap]
+    # tol 1e-15: free_paths drops segments below tol·b, and a dropped 1e-9 segment moves the end by as much
+    out = [fp.path for fp in free_paths(q0, q1, b, max_cost=cap, tol=1e-15) if fp.cost <= cap]
     if exhaustive and d > 0.0:
-        out += [p for p in loose_paths(q0, q1, b) if p.cost <= cap]
+        # loose members are built to a 1e-9 tolerance: keep only those that reach q1 to rounding
+        end_tol = 1e-12 * (1.0 + abs(q1[0]) + abs(q1[1]))
+        for p in loose_paths(q0, q1, b):
+            e = p.junctions[-1]
+            if (p.cost <= cap and abs(e[0] - q1[0]) <= end_tol and abs(e[1] - q1[1]) <= end_tol
+                    and abs(math.remainder(e[2] - q1[2], 2 * math.pi)) <= end_tol):
+                out.append(p)
     return out
 
 

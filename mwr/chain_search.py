@@ -1,8 +1,8 @@
 """A resolution-complete search over contact chains (docs/theory.md, "The chain search").
 
 The search graph has the start ``I``, the goal ``G`` and sampled contact
-configurations: on every ∂P_j the arc lengths ``s_i`` (``Resolution.spacing``·b apart,
-evenly, plus any ``extra`` samples), each with the two tangent headings and
+configurations: on every ∂P_j the arc lengths ``s_i`` (``Resolution.samples_per_b`` per
+length b, evenly, plus any ``extra`` samples), each with the two tangent headings and
 ``Resolution.headings`` evenly spaced grid headings (plus any extra headings of that
 sample). Its edges are
 
@@ -25,7 +25,7 @@ The search stops when ``G`` is reached or the queue's minimum reaches ``bound``;
 configurations cheaper than ``bound`` exists.
 
 What this proves: the answer is the optimum over the sampled graph. Nested resolutions
-(spacing halved, headings doubled) give nested graphs, so the sampled optimum decreases
+(samples and headings doubled, :meth:`Resolution.finer`) give nested graphs, so the sampled optimum decreases
 as the resolution grows; it is an upper bound of the true optimum at every resolution,
 and converges to it where the optimal chain's events can be approximated by samples. It
 is not a proof of optimality at any finite resolution. This module shares no code with
@@ -57,20 +57,30 @@ _ROT, _ARC, _RS = 0, 1, 2
 
 @dataclass(frozen=True)
 class Resolution:
-    """Sampling of the search: ``spacing`` (arc length between samples, in units of b) and ``headings`` (grid size)."""
+    """Sampling of the search: ``samples_per_b`` samples per length b of each ∂P_j, ``headings`` grid headings.
 
-    spacing: float = 0.5
+    A boundary of length L gets ``samples_per_b · ⌈L/b⌉`` samples evenly in arc length
+    (spacing ≤ b/samples_per_b), each with the two tangent headings and ``headings``
+    evenly spaced ones. :meth:`finer` doubles both, which nests the sample sets (and so
+    the search graphs).
+    """
+
+    samples_per_b: int = 2
     headings: int = 16
 
     def __post_init__(self):
-        if not (isinstance(self.spacing, (int, float)) and math.isfinite(self.spacing) and self.spacing > 0):
-            raise InvalidParameterError("resolution.spacing", f"must be a finite number > 0, got {self.spacing!r}")
-        if not isinstance(self.headings, (int, np.integer)) or self.headings < 0:
-            raise InvalidParameterError("resolution.headings", f"must be an integer ≥ 0, got {self.headings!r}")
+        for name in ("samples_per_b", "headings"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < (1 if name == "samples_per_b" else 0):
+                raise InvalidParameterError(f"resolution.{name}",
+                                            f"must be an integer ≥ {1 if name == 'samples_per_b' else 0}, got {v!r}")
+
+    def samples(self, length: float, b: float) -> int:
+        return max(4, int(self.samples_per_b) * int(math.ceil(length / b - 1e-12)))
 
     def finer(self) -> "Resolution":
-        """The nested resolution: half the spacing, twice the headings."""
-        return Resolution(self.spacing / 2, max(2 * self.headings, 2))
+        """The nested resolution: twice the samples, twice the headings."""
+        return Resolution(2 * self.samples_per_b, max(2 * self.headings, 2))
 
 
 @dataclass(frozen=True)
@@ -118,7 +128,7 @@ def _build_nodes(scene, q0, q1, res: Resolution, extra) -> _Nodes:
     n_nodes = 2
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
-        n = max(4, int(math.ceil(g.length / (res.spacing * b))))
+        n = res.samples(g.length, b)
         base = np.arange(n) * (g.length / n)
         heads_at: dict = {}
         for s, hs in extra_by_obstacle.get(j, []):
@@ -418,7 +428,7 @@ def _word_list(qa, qb, b, cache):
     key = (tuple(qa), tuple(qb))
     hit = cache.get(key)
     if hit is None:
-        hit = cache[key] = free_paths(tuple(qa), tuple(qb), b)
+        hit = cache[key] = free_paths(tuple(qa), tuple(qb), b, tol=1e-15)
     return hit
 
 

@@ -1,0 +1,244 @@
+"""Contact chains, exact polishing, the chain search, the detour bound and the certificate (issue 12)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import mwr
+from mwr import scenes
+from mwr.chain import Chain, ContactEvent
+from mwr.chain_search import Resolution, _RSRows, chain_search
+from mwr.collision import path_clearance
+from mwr.detour import DetourBound
+from mwr.geometry import Disc
+from mwr.path import Path
+from mwr.polish import polish
+from mwr.reeds_shepp import shortest_free_path
+
+from .conftest import heading_error
+
+# the case of the completeness issue: two polygons, the start squeezed between them
+ISSUE_CASE = {
+    "robot": {"b": 0.5841186249934989, "r": 0.654954215059762},
+    "obstacles": [
+        {"type": "polygon", "vertices": [[-0.6080920930878323, 2.592349946572555], [-1.9990542743655793, 1.7589304270810082],
+                                         [-1.0367990649399217, 0.1529437976039868], [0.3541631163378255, 0.9863633170955336]]},
+        {"type": "polygon", "vertices": [[0.876117961153094, -0.24921871442909693], [-0.19348201255099814, -0.8900884002704231],
+                                         [0.23223337815660747, -1.6005997269350796], [1.3018333518606997, -0.9597300410937533]]}],
+    "bounds": [-6.56855, -8.661208, 4.301833, 5.59235],
+    "start": [0.0, 0.0, 2.104641901309448], "goal": [-3.568549560477819, -5.66120801785872, -1.958738024980073]}
+
+
+def _segments_free(path, scene):
+    """Every primitive segment free by the exact check (boundary arcs are free by construction)."""
+    q = path.junctions
+    for k, seg in enumerate(path.segments):
+        if isinstance(seg, mwr.Segment):
+            assert path_clearance(Path(tuple(q[k]), (seg,), path.b), scene.obstacles, scene.robot.r).free
+
+
+def _dense(path, scene, n=6000):
+    return float(np.min(scene.clearance(path.sample(n)[:, :2])))
+
+
+@pytest.fixture(scope="module")
+def shipped_plans():
+    return {n: (scenes.load(n), mwr.plan(scenes.load(n), resolution=None)) for n in scenes.names()}
+
+
+@pytest.mark.parametrize("name", scenes.names())
+def test_every_plan_reads_as_a_chain_and_back(shipped_plans, name):
+    sc, p = shipped_plans[name]
+    chain = Chain.from_path(p.path, sc)
+    # the plan's free pieces are obstacle-free optima: the chain's cost is the plan's, up to the re-projection of
+    # contacts that the families place within 1e-7 of ∂P onto it (a shift δ changes an RS distance by O(δ))
+    assert chain.cost(sc) == pytest.approx(p.cost, abs=1e-7 * (1 + p.cost))
+    back = chain.path(sc)
+    assert back is not None
+    assert back.cost == pytest.approx(chain.cost(sc), abs=1e-12 * (1 + p.cost))
+    assert np.abs(np.array(back.end[:2]) - np.array(sc.goal[:2])).max() <= 1e-9
+    assert heading_error(back.end[2], sc.goal[2]) <= 1e-9
+    _segments_free(back, sc)
+    assert len(chain.params) == sum(len(ev.params) for ev in chain.events)
+
+
+def test_a_chain_has_the_events_of_its_plan(shipped_plans):
+    """fig4's optimum is a touch then a rotation at a contact; two_discs' a boundary arc on each disc."""
+    sc, p = shipped_plans["fig4_equal_angle"]
+    assert "rotation" in Chain.from_path(p.path, sc).kinds
+    sc, p = shipped_plans["two_discs"]
+    assert Chain.from_path(p.path, sc).kinds == "arc@0 arc@1"
+
+
+@pytest.mark.parametrize("name,shift", [("single_disc", 0.07), ("two_discs", -0.05), ("polygons", 0.04)])
+def test_polish_recovers_the_jump_condition_from_a_perturbed_chain(shipped_plans, name, shift):
+    """Arc ends moved off the jump points: polishing brings the cost back to the plan's (the exact tangent construction).
+
+    The first arc is lengthened (its start moved back along the arc): shortening it would make
+    the free piece before it cut into the obstacle, which is cheaper and not a path.
+    """
+    sc, p = shipped_plans[name]
+    chain = Chain.from_path(p.path, sc)
+    arc = chain.events[0]
+    x = chain.params.copy()
+    x[0] -= abs(shift) * math.copysign(1.0, arc.ds)
+    moved = chain.with_params(x)
+    assert moved.path(sc) is not None               # a feasible start
+    assert moved.cost(sc) > p.cost + 1e-6          # the perturbation costs something
+    res = polish(moved, sc)
+    assert res.path is not None and res.improved
+    assert res.cost == pytest.approx(p.cost, abs=1e-8)
+    assert res.gradient_norm < 1e-5                # stationary: F'(s) = ±1 at every arc end
+    _segments_free(res.path, sc)
+
+
+def test_polish_of_a_stationary_chain_changes_nothing(shipped_plans):
+    sc, p = shipped_plans["slalom"]
+    res = polish(Chain.from_path(p.path, sc), sc)
+    assert not res.improved and res.cost == pytest.approx(p.cost, abs=1e-10) and res.gradient_norm < 1e-6
+
+
+def test_polish_of_a_rotation_never_returns_a_dearer_or_colliding_path(shipped_plans):
+    sc, p = shipped_plans["fig4_equal_angle"]
+    chain = Chain.from_path(p.path, sc)
+    k = next(i for i, ev in enumerate(chain.events) if ev.kind == "rotation")
+    ev = chain.events[k]
+    moved = Chain(chain.start, chain.goal, chain.events[:k] + (ContactEvent(
+        "rotation", ev.obstacle, ev.s, theta_a=ev.theta_a, theta_b=ev.theta_b + 0.05),) + chain.events[k + 1:])
+    res = polish(moved, sc)
+    start = moved.path(sc)
+    assert res.path is not None
+    assert res.cost <= (start.cost if start is not None else math.inf) + 1e-12
+    assert res.cost >= p.cost - 1e-9             # the plan is the optimum here (OCP-checked in test_ocp_scenes)
+    _segments_free(res.path, sc)
+
+
+def test_the_issue_case_plans_to_the_contact_chain():
+    """Completeness issue: the families gave 7.5628780; the chain through the other obstacle costs 7.5530487."""
+    sc = mwr.load_scene(json.dumps(ISSUE_CASE))
+    p = mwr.plan(sc)
+    assert p.cost <= 7.5530488
+    assert p.cost >= mwr.free_distance(sc.start, sc.goal, sc.robot.b)
+    _segments_free(p.path, sc)
+    assert _dense(p.path, sc) >= -1e-9
+    assert np.abs(np.array(p.path.end[:2]) - np.array(sc.goal[:2])).max() <= 1e-9
+    assert heading_error(p.path.end[2], sc.goal[2]) <= 1e-9
+    cert = p.certificate
+    assert cert.families_cost == pytest.approx(7.5628780, abs=1e-6)
+    assert cert.final_cost == p.cost and cert.improved and cert.source != "families"
+    assert "rotation" in cert.chain.kinds
+
+
+def test_rs_rows_are_the_shortest_words_and_their_collision_test_is_one_sided():
+    rng = np.random.default_rng(4)
+    a, c = rng.uniform(-3, 3, (400, 3)), rng.uniform(-3, 3, (400, 3))
+    rows = _RSRows(a, c, 0.45)
+    for i in range(0, 400, 7):
+        ref = shortest_free_path(a[i], c[i], 0.45)
+        got = rows.path(i)
+        assert got.cost == pytest.approx(ref.cost, abs=1e-12)
+        assert np.abs(got.junctions[-1][:2] - c[i, :2]).max() <= 1e-12
+    sc = scenes.load("cluttered")
+    hit = rows.surely_colliding(sc)
+    for i in np.nonzero(~hit)[0][:5].tolist() + np.nonzero(hit)[0][:40].tolist():
+        free = path_clearance(rows.path(i), sc.obstacles, sc.robot.r).free
+        assert not (hit[i] and free)               # 'surely colliding' is never said of a free word
+    assert hit.sum() > 40
+
+
+def test_detour_bound_is_the_closed_form_around_a_disc():
+    R = 1.6
+    sc = mwr.Scene(mwr.Robot(0.5, 0.6), (Disc((0.0, 0.0), 1.0),))
+    db = DetourBound(sc, spacing=1e-3)
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(800):
+        a, b = rng.uniform(-5, 5, 2), rng.uniform(-5, 5, 2)
+        if np.hypot(*a) < R or np.hypot(*b) < R:
+            continue
+        d = b - a
+        t = np.clip(-(a @ d) / (d @ d), 0, 1)
+        if np.hypot(*(a + t * d)) >= R:
+            exact = float(np.hypot(*d))
+        else:
+            da, dbb = np.hypot(*a), np.hypot(*b)
+            arc = math.acos(np.clip(a @ b / (da * dbb), -1, 1)) - math.acos(R / da) - math.acos(R / dbb)
+            exact = math.sqrt(da * da - R * R) + math.sqrt(dbb * dbb - R * R) + R * arc
+            checked += 1
+        got = float(db.lengths(a, b)[0])
+        assert got <= exact + 1e-12                    # a lower bound ...
+        assert got >= exact - 1e-6                     # ... tight at this polygon spacing
+    assert checked > 100
+
+
+def test_detour_bound_is_below_every_planned_cost():
+    sc = scenes.load("cluttered")
+    db = DetourBound(sc)
+    p = mwr.plan(sc, resolution=None)
+    assert float(db.lengths(sc.start, sc.goal)[0]) <= p.cost
+    assert float(db.lengths(sc.start, sc.goal)[0]) > math.hypot(sc.goal[0] - sc.start[0], sc.goal[1] - sc.start[1])
+
+
+def test_resolutions_nest_and_the_search_is_monotone(shipped_plans):
+    sc, p = shipped_plans["single_disc"]
+    coarse, fine = Resolution(1, 8), Resolution(1, 8).finer()
+    assert fine == Resolution(2, 16)
+    a = chain_search(sc, sc.start, sc.goal, resolution=coarse)
+    b = chain_search(sc, sc.start, sc.goal, resolution=fine)
+    assert a.exhaustive and b.exhaustive and math.isfinite(a.cost)
+    assert p.cost - 1e-9 <= b.cost <= a.cost + 1e-12
+    assert b.nodes > a.nodes
+    # a bound below the sampled optimum: nothing is found, and the search says it looked everywhere below it
+    none = chain_search(sc, sc.start, sc.goal, resolution=coarse, bound=p.cost - 1e-3)
+    assert none.path is None and none.exhaustive
+
+
+def test_chain_search_paths_are_exact_and_read_as_their_chain(shipped_plans):
+    sc, _ = shipped_plans["two_discs"]
+    r = chain_search(sc, sc.start, sc.goal, resolution=Resolution(1, 8))
+    _segments_free(r.path, sc)
+    assert np.abs(np.array(r.path.end[:2]) - np.array(sc.goal[:2])).max() <= 1e-9
+    assert r.chain.cost(sc) <= r.cost + 1e-9
+
+
+def test_certificate_reports_the_search_and_the_lemmas():
+    sc = scenes.load("single_disc")
+    p = mwr.plan(sc)
+    c = p.certificate
+    assert c.resolution == Resolution() and c.exhaustive and c.configurations > 0 and c.expanded >= 1
+    assert c.max_tangent_error < 1e-9 and c.max_lambda3 < 1e-7 and c.max_residual < 1e-9
+    assert c.max_abs_phi <= 1 + 1e-9
+    assert c.final_cost == p.cost
+    assert "exhaustive" in c.summary()
+    off = mwr.plan(sc, resolution=None).certificate
+    assert off.resolution is None and not off.exhaustive
+
+
+def test_plan_reference_is_independent_of_the_planner():
+    import ast
+    import inspect
+
+    import mwr.reference as ref
+
+    tree = ast.parse(inspect.getsource(ref))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.endswith("planner"):
+            assert all(not a.name.startswith("_") for a in node.names)
+        if isinstance(node, ast.ImportFrom) and node.module:
+            assert "graph" not in node.module.split(".")
+
+
+@pytest.mark.parametrize("name", ["single_disc", "two_discs"])
+def test_plan_reference_is_finite_monotone_and_converges_from_above(shipped_plans, name):
+    sc, p = shipped_plans[name]
+    r1 = mwr.plan_reference(sc, resolution=1)
+    r2 = mwr.plan_reference(sc, resolution=2)
+    assert r1.status == r2.status == "optimal" and math.isfinite(r1.cost)
+    assert p.cost - 1e-9 <= r2.cost <= r1.cost + 1e-12
+    # the tangent construction is the optimum on one and two discs: the reference approaches it
+    assert r2.cost - p.cost < r1.cost - p.cost or r1.cost - p.cost < 1e-9
+    assert r2.cost - p.cost < 2e-3 * p.cost
