@@ -4,7 +4,7 @@ Prints, per scene, the exact graph cost and the reference cost at each resolutio
 time. The reference is an upper bound of the optimum (all its edges are feasible paths), so
 it must approach the exact cost from above when the exact planner is right; a reference
 value below the exact one shows a missing edge family. Run:
-``python benchmarks/bench_reference.py [--resolutions 8 16 32] [--scenes ...]``.
+``python benchmarks/bench_reference.py [--resolutions 1 2 4] [--scenes ...]``.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import mwr
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--resolutions", type=int, nargs="+", default=[8, 16, 32])
+    ap.add_argument("--resolutions", type=int, nargs="+", default=[1, 2, 4])
     ap.add_argument("--scenes", nargs="+",
                     default=["single_disc", "two_discs", "fig3_bitangents", "narrow_passage", "fig4_equal_angle",
                              "polygons"])

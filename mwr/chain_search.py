@@ -222,6 +222,7 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
     expanded = n_checked = pruned = 0
     exhaustive = True
     word_cache: dict = {}
+    goal_g, goal_parent = math.inf, None       # the best checked-free edge into G
 
     def push(f, g, v, u, kind, word=0):
         nonlocal tick
@@ -259,10 +260,18 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
                 for e in back:
                     heapq.heappush(heap, e)
                 tc = time.perf_counter()
-                for a, pick in zip(todo, _check_pieces(scene, Q, [(x[3], x[2], x[5]) for x in todo], words,
+                # a free piece costs at least the detour around every obstacle: a cheaper word must collide
+                ua, va = np.array([a[3] for a in todo]), np.array([a[2] for a in todo])
+                cost = np.array([a[1] for a in todo]) - g_best[ua]
+                doomed = cost < detour.lengths(p[ua], p[va]) - 1e-9 * (1.0 + cost)
+                pruned += int(doomed.sum())
+                for a in (a for a, dm in zip(todo, doomed) if dm):
+                    checked[(a[3], a[2], a[5])] = None
+                rest = [a for a, dm in zip(todo, doomed) if not dm]
+                for a, pick in zip(rest, _check_pieces(scene, Q, [(x[3], x[2], x[5]) for x in rest], words,
                                                        word_cache)):
                     checked[(a[3], a[2], a[5])] = pick
-                n_checked += len(todo)
+                n_checked += len(rest)
                 t_check += time.perf_counter() - tc
                 for a in todo[1:]:
                     push(a[0], a[1], a[2], a[3], a[4], a[5])
@@ -319,14 +328,22 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
         d = free_distance(np.broadcast_to(Q[v], (len(tgt), 3)), Q[tgt], b)
         gn = g + d
         keep = (gn + h[tgt] < U) & (gn < g_best[tgt])
-        if np.any(keep):
-            # a free piece costs at least the detour around every obstacle: cheaper words must collide
-            k = np.nonzero(keep)[0]
-            cut = d[k] < detour.lengths(p[v], p[tgt[k]]) - 1e-9 * (1.0 + d[k])
-            keep[k[cut]] = False
-            pruned += int(cut.sum())
+        at_goal = np.nonzero(keep & (tgt == 1))[0]
+        if len(at_goal) and (v, 1, 0) not in checked:
+            # the edge to G is checked at once: a free one is a path, and its cost bounds everything after
+            tc = time.perf_counter()
+            checked[(v, 1, 0)] = _check_pieces(scene, Q, [(v, 1, 0)], words, word_cache)[0]
+            n_checked += 1
+            t_check += time.perf_counter() - tc
+            if checked[(v, 1, 0)] is not None and float(gn[at_goal[0]]) < goal_g:
+                goal_g, goal_parent = float(gn[at_goal[0]]), v
+                U = min(U, goal_g * (1 + 1e-15) + 1e-300)
         for w, gw in zip(tgt[keep].tolist(), gn[keep].tolist()):
             push(gw + h[w], gw, w, v, _RS, 0)
+    if not closed[1] and goal_parent is not None and exhaustive:
+        # the queue reached the cost of the best path known: that path is optimal in the graph
+        closed[1] = True
+        parent[1] = (goal_parent, _RS, checked[(goal_parent, 1, 0)])
     seconds = time.perf_counter() - t0
     timings = {"nodes": t_nodes - t0, "tube": t_tube - t_nodes, "collision": t_check, "pruned_by_detour": pruned,
                "search": seconds - (t_tube - t0) - t_check}

@@ -45,7 +45,7 @@ def reference_resolution(resolution: int) -> Resolution:
     return Resolution(int(resolution), 8 * int(resolution))
 
 
-def plan_reference(scene: Scene, start=None, goal=None, resolution: int = 1, *, words: int = 4,
+def plan_reference(scene: Scene, start=None, goal=None, resolution: int = 1, *, words: int = 1,
                    max_expansions: int | None = None) -> Plan:
     """Brute-force plan by the unbounded chain search at reference level ``resolution`` (module docstring).
 

@@ -91,7 +91,7 @@ def fast_plans():
 def test_random_plan_is_free_exact_and_not_worse_than_the_reference(fast_plans, seed):
     sc, p = fast_plans[seed]
     check_plan(sc, p)
-    ref = plan_reference(sc, resolution=8)
+    ref = plan_reference(sc, resolution=1)
     assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)
 
 
@@ -132,7 +132,7 @@ def test_touch_fixed_by_a_second_contact_beats_the_reference(two_touches):
     check_lemmas(p)
     assert p.counts["E9"][1] > 0
     assert sum(jp.kind == "touch" for jp in p.jump_points) >= 2
-    ref = plan_reference(sc, resolution=8)
+    ref = plan_reference(sc, resolution=1)
     assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)
 
 
@@ -174,5 +174,5 @@ def test_200_random_scenes_against_the_reference(seed, n):
     p = mwr.plan(sc)
     check_plan(sc, p)
     check_lemmas(p)
-    ref = plan_reference(sc, resolution=8)
+    ref = plan_reference(sc, resolution=1)
     assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)

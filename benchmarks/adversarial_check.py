@@ -1,0 +1,70 @@
+"""The completeness check of issue 12 as a report: plan, OCP and reference on adversarial scenes, one line each.
+
+For seeds ``--first`` … ``--first + --n − 1`` of :func:`mwr.scenes.adversarial.adversarial_scene`:
+the plan (with the families' cost and where the final path came from), the uniform OCP
+seeded from it (N = 300, horizon 1.5× the duration) with its discretisation bound, and the
+reference planner at levels 1 and 2. A line is flagged ``OCP<`` where the OCP is cheaper than
+the plan by more than its bound, ``REF<`` where a reference is below the plan − 1e-9.
+The same checks as ``pytest -m slow tests/test_adversarial.py``, with the figures printed.
+Run: ``python benchmarks/adversarial_check.py [--n 300] [--first 0] [--no-reference] [--no-ocp]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mwr
+from mwr.scenes.adversarial import adversarial_scene
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=300)
+    ap.add_argument("--first", type=int, default=0)
+    ap.add_argument("--no-ocp", action="store_true")
+    ap.add_argument("--no-reference", action="store_true")
+    args = ap.parse_args()
+    if not args.no_ocp:
+        import ocp
+    flags = {"OCP<": 0, "REF<": 0, "improved": 0, "ocp_failed": 0}
+    worst_gap = 0.0
+    t_all = time.perf_counter()
+    for seed in range(args.first, args.first + args.n):
+        sc = adversarial_scene(seed)
+        t = time.perf_counter()
+        p = mwr.plan(sc)
+        tp = time.perf_counter() - t
+        c = p.certificate
+        line = (f"{seed:4d} {sc.name:28s} plan {p.cost:.9f} families {c.families_cost:.9f} ({c.source}) "
+                f"exp {c.expanded} {tp:.2f}s")
+        flag = []
+        if c.improved:
+            flags["improved"] += 1
+        if not args.no_ocp:
+            res = ocp.solve_uniform(sc, p.path, N=300, time_factor=1.5)
+            bound = res.discretisation_bound()
+            gap = (p.cost - res.cost) / p.cost
+            line += f" | OCP {res.cost:.9f} ({res.status[:12]}) bound {bound:.1e} gap {gap:+.1e}"
+            if not res.success:
+                flags["ocp_failed"] += 1
+                flag.append("OCP-FAILED")
+            elif res.cost < p.cost - bound - 1e-9:
+                flags["OCP<"] += 1
+                flag.append("OCP<")
+            if res.success:
+                worst_gap = max(worst_gap, gap)
+        if not args.no_reference:
+            for level in (1, 2):
+                ref = mwr.plan_reference(sc, resolution=level)
+                line += f" | ref{level} {ref.cost:.6f}"
+                if ref.cost < p.cost - 1e-9:
+                    flags["REF<"] += 1
+                    flag.append(f"REF{level}<")
+        print(line + ("  " + " ".join(flag) if flag else ""), flush=True)
+    print(f"{args.n} scenes in {time.perf_counter() - t_all:.0f} s: {flags}; largest relative OCP gain over the "
+          f"plan {worst_gap:.2e}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

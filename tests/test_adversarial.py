@@ -1,0 +1,96 @@
+"""Completeness on adversarial scenes (issue 12): starts at obstacles, thin walls, clusters, channels, pockets.
+
+Scenes come from :func:`mwr.scenes.adversarial.adversarial_scene` (the layouts in turn, robots
+with r close to b and r ≫ b). For each plan:
+
+* it is collision-free by the exact check and by dense sampling, ends at the goal, and its cost
+  is the sum of its segments' (``check_plan``);
+* the uniform OCP (N = 300, seeded from the plan, horizon 1.5× its duration) converges and finds
+  nothing cheaper than the plan by more than its discretisation bound
+  (:func:`ocp.transcription.discretisation_bound`: chord cutting between constrained points,
+  RK4 error, the dip of the exact flow between nodes, IPOPT's 1e-8·J — a stated heuristic with a
+  safety factor 4);
+* the reference planner (the unbounded chain search, :mod:`mwr.reference`) at levels 1 and 2 is
+  never below the plan − 1e-9.
+
+Default run: one scene of each layout (plan checks and the level-1 reference; the OCP on two).
+``pytest -m slow``: 300 scenes with all checks, and multi-start OCP (10 seeds) on 20 of them.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import mwr
+from mwr.reference import plan_reference
+from mwr.scenes.adversarial import ADVERSARIAL_KINDS, adversarial_scene
+
+from .test_planner_random import check_plan
+
+FAST = list(range(len(ADVERSARIAL_KINDS)))
+SLOW = list(range(300))
+MULTI = list(range(0, 300, 15))           # 20 scenes, every layout
+
+
+def _ocp_not_cheaper(sc, p, N=300):
+    ocp = pytest.importorskip("ocp")
+    res = ocp.solve_uniform(sc, p.path, N=N, time_factor=1.5)
+    assert res.success, (sc.name, res.status)
+    bound = res.discretisation_bound()
+    assert res.cost >= p.cost - bound - 1e-9, (sc.name, p.cost, res.cost, bound)
+    return res, bound
+
+
+def test_the_generator_draws_every_layout_reproducibly():
+    for seed in FAST:
+        a, b = adversarial_scene(seed), adversarial_scene(seed)
+        assert a.to_dict() == b.to_dict()
+        assert a.name.startswith(f"adversarial_{ADVERSARIAL_KINDS[seed]}")
+    near = adversarial_scene(0)                     # near_start: the start 0–0.06 from a grown obstacle
+    assert min(abs(float(near.grown(j).signed_distance(near.start[:2]))) for j in range(len(near.obstacles))) <= 0.06
+    with pytest.raises(mwr.errors.InvalidParameterError, match="kind"):
+        adversarial_scene(0, "maze")
+
+
+@pytest.fixture(scope="module")
+def fast_plans():
+    return {s: (adversarial_scene(s), mwr.plan(adversarial_scene(s))) for s in FAST}
+
+
+@pytest.mark.parametrize("seed", FAST)
+def test_adversarial_plan_is_exact_and_not_above_the_reference(fast_plans, seed):
+    sc, p = fast_plans[seed]
+    check_plan(sc, p)
+    ref = plan_reference(sc, resolution=1)
+    assert ref.status == "optimal"
+    assert ref.cost >= p.cost - 1e-9, (sc.name, p.cost, ref.cost)
+    assert p.certificate is not None and p.certificate.exhaustive
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+def test_adversarial_plan_is_not_beaten_by_the_ocp(fast_plans, seed):
+    sc, p = fast_plans[seed]
+    _ocp_not_cheaper(sc, p)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", SLOW)
+def test_300_adversarial_scenes(seed):
+    sc = adversarial_scene(seed)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    _ocp_not_cheaper(sc, p)
+    for level in (1, 2):
+        ref = plan_reference(sc, resolution=level)
+        assert ref.cost >= p.cost - 1e-9, (sc.name, level, p.cost, ref.cost)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", MULTI)
+def test_multistart_finds_nothing_cheaper(seed):
+    ocp = pytest.importorskip("ocp")
+    sc = adversarial_scene(seed)
+    p = mwr.plan(sc)
+    ms = ocp.multistart(sc, p, n_seeds=10, N=200, progress=False)
+    assert len(ms.runs) == 10 and ms.feasible, ms.table()
+    assert not ms.cheaper, ms.table()
