@@ -6,11 +6,17 @@ its own subprocess), the ratios OMPL cost / our cost and OMPL time / our time, a
 line for any scene where OMPL found a path cheaper than ours − 1e-6 (a planner bug).
 (b) Scaling on random scenes (``mwr.scenes.generate.random_scene``): graph build time on
 a fresh scene, query time on the built scene, vertex and edge counts per family, and
-the log-log slope of build time against obstacle count. Targets of the issue are printed
-next to the measurements, never asserted.
+the log-log slope of build time against obstacle count.
+(c) The completeness stages (``mwr.completion``) on 10-obstacle random scenes: the first
+query on the built scene with the chain search on, split into its stages (the edge
+families — the whole query before the completion stage existed —, polishing, restarts
+from contacts, the chain search), the configurations the search had, kept and expanded,
+the median first-query time against the 1 s target, and its ratio to the families' time.
+Targets of the issues are printed next to the measurements, never asserted.
 
 Run: ``python benchmarks/bench_planner.py [--budget 2 10] [--planner BITstar] [--quick]
-[--skip-ompl] [--skip-scaling]`` (OMPL needs ``pip install -e ".[bench]"``).
+[--skip-ompl] [--skip-scaling] [--skip-stages] [--stage-seeds 10]`` (OMPL needs
+``pip install -e ".[bench]"``).
 """
 
 from __future__ import annotations
@@ -168,6 +174,32 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
                   f"{'met' if wq < 0.1 else 'NOT met'}.")
 
 
+def bench_stages(seeds) -> None:
+    print()
+    print("(c) completeness stages, 10 random obstacles: the first mwr.plan on the built scene (chain search at the "
+          "default mwr.chain_search.Resolution()), seconds per stage; 'families' is the query as it was before the "
+          "completion stage")
+    stages = ("families", "polish", "restarts", "chain_search")
+    print(f"  {'seed':>4s} {'total':>7s} " + " ".join(f"{s:>12s}" for s in stages) +
+          f" {'configs':>8s} {'tube':>6s} {'expanded':>8s} {'gain':>9s}  source")
+    totals, fams = [], []
+    for seed in seeds:
+        scene = random_scene(seed, 10)
+        mwr.build_graph(scene)
+        p, t = timed(lambda: mwr.plan(scene))
+        c = p.certificate
+        totals.append(t)
+        fams.append(p.timings["families"])
+        print(f"  {seed:4d} {t:7.3f} " + " ".join(f"{p.timings.get(s, 0.0):12.3f}" for s in stages) +
+              f" {c.configurations:8d} {c.tube:6d} {c.expanded:8d} {c.families_cost - c.final_cost:9.2e}  {c.source}",
+              flush=True)
+    med = statistics.median(totals)
+    print(f"  Target, median first query with the chain search <= 1 s: measured {med:.3f} s "
+          f"(mean {statistics.fmean(totals):.3f}, worst {max(totals):.3f}) -> {'met' if med <= 1 else 'NOT met'}; "
+          f"ratio to the families' time: median {statistics.median(t / f for t, f in zip(totals, fams)):.1f}x, "
+          f"of medians {med / statistics.median(fams):.1f}x.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, nargs="+", default=None, help="OMPL time budgets in s (default 2 10)")
@@ -177,6 +209,8 @@ def main() -> None:
     ap.add_argument("--skip-ompl", action="store_true")
     ap.add_argument("--skip-scaling", action="store_true")
     ap.add_argument("--seeds", type=int, default=3, help="random scenes per size below 50 obstacles (default 3)")
+    ap.add_argument("--skip-stages", action="store_true")
+    ap.add_argument("--stage-seeds", type=int, default=10, help="random 10-obstacle scenes for (c) (default 10)")
     args = ap.parse_args()
     budgets = args.budget or ([1.0] if args.quick else [2.0, 10.0])
     print(f"bench_planner: {time.strftime('%Y-%m-%d %H:%M:%S')}, {os.cpu_count()} CPUs visible, "
@@ -188,6 +222,8 @@ def main() -> None:
             bench_scaling([2, 5, 10, 20], lambda n: [0, 1], max(1, args.repeat // 2))
         else:
             bench_scaling([2, 5, 10, 20, 50], lambda n: [0] if n >= 50 else list(range(args.seeds)), args.repeat)
+    if not args.skip_stages:
+        bench_stages(range(args.stage_seeds))
 
 
 if __name__ == "__main__":

@@ -6,8 +6,8 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    (:func:`mwr.polish.polish`): its events' parameters move to the stationary point of
    the exact chain cost, keeping the path collision-free;
 1b. restarts from contacts: at every rotation in place at a contact, the families are run
-   again from the configuration after the rotation to the goal (and from the start to the
-   configuration before it), and the joined paths polished — a contact that the families
+   again on the longer side of it — from the configuration after the rotation to the goal,
+   or from the start to the configuration before it — and the joined path polished — a contact that the families
    reach is then a terminal with every family of its own (the cheap partial step of the
    chain search);
 2. the bounded chain search (:func:`mwr.chain_search.chain_search`) looks for a chain of
@@ -93,19 +93,23 @@ def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
     """Paths through each contact rotation of ``path`` with the families re-run from/to the contact (step 1b)."""
     out = []
     q = path.junctions
+    spent = 0.0
     for k, seg in enumerate(path.segments):
+        before = spent
+        spent += seg.cost(path.b)
         if not (isinstance(seg, Segment) and seg.kind == "P") or not scene.obstacles:
             continue
         if scene.nearest_boundary(q[k])[1] > 1e-7:
             continue
-        head = Path(path.start, path.segments[:k + 1], path.b)
-        tail = families(tuple(q[k + 1]), q1)
-        if tail is not None:
-            out.append(head.concatenate(tail, tol=1e-9))
-        lead = families(q0, tuple(q[k]))
-        if lead is not None:
-            rest = Path(tuple(q[k]), path.segments[k:], path.b)
-            out.append(lead.concatenate(rest, tol=1e-9))
+        # the families are re-run on the longer side of the contact (the shorter one is what they just built)
+        if before <= path.cost - spent:
+            tail = families(tuple(q[k + 1]), q1)
+            if tail is not None:
+                out.append(Path(path.start, path.segments[:k + 1], path.b).concatenate(tail, tol=1e-9))
+        else:
+            lead = families(q0, tuple(q[k]))
+            if lead is not None:
+                out.append(lead.concatenate(Path(tuple(q[k]), path.segments[k:], path.b), tol=1e-9))
     return out
 
 
@@ -127,6 +131,8 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     t1 = time.perf_counter()
     if families is not None:
         for cand in _restarts(scene, best, q0, q1, families):
+            if abs(cand.cost - best.cost) <= 1e-9 * (1.0 + best.cost) or cand.cost > 1.01 * best.cost:
+                continue                  # the same path again, or too dear for polishing to matter
             pol = polish(Chain.from_path(cand, scene), scene)
             for p, ch, gr in ((cand, None, math.nan), (pol.path, pol.chain, pol.gradient_norm)):
                 if p is not None and p.cost < _gain(best):
@@ -135,7 +141,8 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     search = None
     t3 = t4 = t2
     if resolution is not None and scene.obstacles:
-        search = chain_search(scene, q0, q1, bound=best.cost * (1.0 + slack) + 1e-12, resolution=resolution,
+        # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
+        search = chain_search(scene, q0, q1, bound=best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost), resolution=resolution,
                               extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions)
         t3 = time.perf_counter()
         if search.path is not None:

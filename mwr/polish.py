@@ -5,20 +5,25 @@ For a chain of fixed combinatorics (:mod:`mwr.chain`) the cost
     J(x) = Σ_k d_RS(departure_k, arrival_{k+1}) + Σ_k cost(event_k)
 
 is an exact function of the events' continuous parameters x (s_a, s_b of an arc; s of
-a touch; s, θ_a, θ_b of a rotation), evaluated with the closed-form RS distance, so the
-free pieces' words may change as x moves. :func:`polish` minimises J by Nelder–Mead
-(derivative-free: J has kinks where a word's segment vanishes or the optimal word
-changes, and where a boundary's pieces meet), restarted from its own result until it
-stops improving, and accepts a result only if the chain's exact path
-(:meth:`~mwr.chain.Chain.path`) passes the exact collision check; where the minimiser
-collides, the best free point on the way back to the start is taken (bisection on the
-segment between them).
+a touch; s, θ_a, θ_b of a rotation), evaluated with the closed-form RS distance (one
+vectorised call for many x, :func:`batch_cost`), so the free pieces' words may change as
+x moves. J has kinks (a word's segment vanishing, the optimal word changing, a junction
+of a boundary's pieces), and its unconstrained minimum usually cuts into an obstacle
+(shortening an arc makes the free piece before it enter P). So :func:`polish` descends
+by a compass search from the given (free) chain that accepts a step only where the
+chain's RS-optimal words stay collision-free, each round evaluating all 2n moves in one
+call, refining the step by 4 down to 1e-8 of its start; then takes up to 20 BFGS steps
+on central differences from there (accepted only if free). A chain whose own words
+collide is minimised without the constraint (BFGS, then the compass search) and the
+result kept only if free. A result is accepted only if the chain's exact path
+(:meth:`~mwr.chain.Chain.path`) passes the exact collision check and is cheaper.
 
 Stationarity is the jump condition of the first variation (seed §IV-B; F'(s) = ±1 at
 arc ends and touches, and ∂J/∂s = ∂J/∂θ_a = ∂J/∂θ_b = 0 at a rotation):
 ``PolishResult.gradient`` is the central-difference gradient of J at the result (step
 1e-6), which is small where J is smooth there and O(1) on a kink; the tolerance of the
-minimisation is ``xatol`` = 1e-10 in the parameters and 1e-13 in J.
+minimisation is a compass step of 1e-8 of its start (0.05·b in arc length, 0.05 rad)
+and BFGS's gradient tolerance 1e-10. Approximate: a local method, from the chain given.
 """
 
 from __future__ import annotations
@@ -74,20 +79,28 @@ def polish(chain: Chain, scene, *, step: float | None = None) -> PolishResult:
         # already stationary where J is smooth (arc ends and touches placed by the jump condition)
         return PolishResult(chain, path0, f0, f0, grad0, 2 * len(x0), False)
     scale = _scales(chain, b if step is None else step)
-    x, fx, evaluations = _minimise(chain, scene, x0, scale)
     best_chain, best_path, best_cost = chain, path0, (path0.cost if path0 is not None else math.inf)
-    cand = chain.with_params(x)
-    p = cand.path(scene) if fx < best_cost - 1e-12 else None
-    if p is not None and p.cost < best_cost - 1e-12:
-        best_chain, best_path, best_cost = cand, p, p.cost
-    elif path0 is not None:
-        # the unconstrained minimiser collides: a compass search that keeps every step collision-free
-        x, _, more = _feasible_descent(chain, scene, x0, scale)
-        evaluations += more
+
+    def consider(x):
+        nonlocal best_chain, best_path, best_cost
         cand = chain.with_params(x)
-        p = cand.path(scene)
-        if p is not None and p.cost < best_cost - 1e-12:
-            best_chain, best_path, best_cost = cand, p, p.cost
+        if cand.cost(scene) < best_cost - 1e-12:
+            p = cand.path(scene)
+            if p is not None and p.cost < best_cost - 1e-12:
+                best_chain, best_path, best_cost = cand, p, p.cost
+
+    if path0 is not None:
+        # from a free start: a compass search that keeps every step collision-free, then a few BFGS steps
+        # from its result (an interior optimum to full precision; kept only if free)
+        x, _, evaluations = _feasible_descent(chain, scene, x0, scale)
+        consider(x)
+        x2, _, more = _minimise(chain, scene, best_chain.params, scale, compass=False, maxiter=20)
+        evaluations += more
+        consider(x2)
+    else:
+        # no free start (a free piece's optimal words collide): the unconstrained minimiser, kept only if free
+        x, _, evaluations = _minimise(chain, scene, x0, scale)
+        consider(x)
     grad = _gradient(lambda X: batch_cost(chain, scene, X), best_chain.params)
     cost = best_path.cost if best_path is not None else best_chain.cost(scene)
     return PolishResult(best_chain, best_path, cost, f0, grad, evaluations,
@@ -130,7 +143,8 @@ def batch_cost(chain: Chain, scene, X) -> np.ndarray:
     return total + dist.sum(axis=0)
 
 
-def _minimise(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, float, int]:
+def _minimise(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, *, compass: bool = True,
+              maxiter: int = 60) -> tuple[np.ndarray, float, int]:
     """BFGS on batched central differences, then a batched compass search for kinks (module docstring)."""
     n = len(x0)
     count = [0]
@@ -144,17 +158,17 @@ def _minimise(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray) -> tuple[n
         return float(v[0]), (v[1:n + 1] - v[n + 1:]) / (2 * h)
 
     x, fx = x0.copy(), fg(x0)[0]
-    res = minimize(fg, x, jac=True, method="BFGS", options={"gtol": 1e-10, "maxiter": 200})
+    res = minimize(fg, x, jac=True, method="BFGS", options={"gtol": 1e-10, "maxiter": maxiter})
     if np.all(np.isfinite(res.x)) and res.fun < fx:
         x, fx = np.asarray(res.x, dtype=float), float(res.fun)
-    if np.max(np.abs(fg(x)[1])) < 1e-7:
+    if not compass or np.max(np.abs(fg(x)[1])) < 1e-7:
         return x, fx, count[0]
     # compass search (for kinks): all 2n moves evaluated in one call; the best improving one is taken
     # (an improvement must exceed the rounding of J, 64 ulp, or the search would wander on noise)
     step = scale.copy()
     noise = 64 * np.spacing(max(abs(fx), 1.0))
-    for _ in range(300):
-        if np.max(step / scale) <= 1e-9:
+    for _ in range(150):
+        if np.max(step / scale) <= 1e-8:
             break
         X = np.vstack([x + np.diag(step), x - np.diag(step)])
         v = batch_cost(chain, scene, X)
@@ -184,8 +198,8 @@ def _feasible_descent(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, to
     n = len(x)
     count = 1
     step = scale.copy()
-    for _ in range(500):
-        if np.max(step / scale) <= 1e-9:
+    for _ in range(200):
+        if np.max(step / scale) <= 1e-8:
             break
         X = np.vstack([x + np.diag(step), x - np.diag(step)])
         v = batch_cost(chain, scene, X)
