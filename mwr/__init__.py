@@ -3,7 +3,9 @@
 The obstacle-free optimum is the Reeds–Shepp path with turning radius b (MATH.md §2);
 paths are sequences of full-wheel-speed primitives integrated in closed form. Among
 convex obstacles (``mwr.geometry``, ``mwr.scene``) the planner searches the
-nonholonomic visibility graph of the seed paper (``mwr.planner``, in progress).
+nonholonomic visibility graph of the seed paper (``mwr.planner``), then completes its
+answer over contact chains (``mwr.chain``, ``mwr.polish``, ``mwr.chain_search``) and
+says what it certifies (``mwr.certificate``); the theory is in ``docs/theory.md``.
 """
 
 from . import errors, geometry
@@ -16,11 +18,15 @@ from .robot import Robot
 from .scene import Scene, load_scene
 from . import scenes
 from .collision import is_free, path_clearance, segment_clearance
+from .chain import Chain, ContactEvent
+from .chain_search import Resolution
+from .certificate import Certificate
 from .planner import Plan, build_graph, plan
 from .reference import plan_reference
 
 __all__ = ["errors", "geometry", "MwrError", "Path", "Segment", "wrap_angle", "Robot",
            "FreePath", "free_distance", "free_paths", "shortest_free_path", "loose_paths",
            "Extremal", "extremal", "Scene", "load_scene", "scenes",
-           "is_free", "path_clearance", "segment_clearance", "Plan", "build_graph", "plan", "plan_reference"]
+           "is_free", "path_clearance", "segment_clearance", "Plan", "build_graph", "plan", "plan_reference",
+           "Chain", "ContactEvent", "Resolution", "Certificate"]
 __version__ = "0.1.0"

@@ -59,8 +59,9 @@ class Certificate:
 
     def summary(self) -> str:
         res = self.resolution
+        searched = f"{self.search_cost:.9f}" if self.resolution is not None else "off"
         lines = [f"families {self.families_cost:.9f}, polished {self.polished_cost:.9f}, "
-                 f"chain search {self.search_cost:.9f}: returned {self.final_cost:.9f} (from {self.source})"]
+                 f"chain search {searched}: returned {self.final_cost:.9f} (from {self.source})"]
         if res is not None:
             lines.append(f"chain search at {res.samples_per_b} samples per b, {res.headings} headings: "
                          f"{'exhaustive' if self.exhaustive else 'NOT exhaustive'} below {self.bound:.9f}; "

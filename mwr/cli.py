@@ -10,7 +10,7 @@ Subcommands::
 
 ``SCENE`` is a scene JSON file or the name of a shipped scene (``mwr scenes``).
 ``plan`` prints a human-readable summary (cost, word, jump points, graph counts,
-timings); ``--json FILE`` (``-`` for stdout) writes the machine-readable plan of
+timings, the certificate); ``--json FILE`` (``-`` for stdout) writes the machine-readable plan of
 :func:`plan_document`: segments, a sampled trajectory and the wheel-speed commands.
 
 Exit codes: 0 success; 1 an output cannot be written (or ``mwr figures`` has no
@@ -60,6 +60,18 @@ class _UsageError(Exception):
 class _Parser(argparse.ArgumentParser):
     def error(self, message):            # argparse calls this for every syntax error
         raise _UsageError(message)
+
+
+def _chain_search(text: str):
+    """Parse ``"samples,headings"`` (or ``off``) into an mwr.chain_search.Resolution or None (argparse type)."""
+    from .chain_search import Resolution
+
+    if text.strip().lower() == "off":
+        return None
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) != 2 or not all(p.isdigit() for p in parts) or int(parts[0]) < 1:
+        raise argparse.ArgumentTypeError(f"expected SAMPLES,HEADINGS (integers, samples >= 1) or 'off', got {text!r}")
+    return Resolution(int(parts[0]), int(parts[1]))
 
 
 def _triple(text: str) -> tuple[float, float, float]:
@@ -119,6 +131,9 @@ def _build_parser() -> argparse.ArgumentParser:
                       help="trajectory samples in the JSON, evenly in time, switch times added (default 400)")
     plan.add_argument("--check-ocp", action="store_true",
                       help="cross-check the plan with the optimal-control solver (ocp.crosscheck)")
+    plan.add_argument("--chain-search", type=_chain_search, default="2,16", metavar="SAMPLES,HEADINGS",
+                      help="resolution of the bounded chain search after the edge families: samples per length b "
+                           "of each obstacle boundary and grid headings per sample (default 2,16), or 'off'")
     plan.set_defaults(run=_plan)
 
     validate = sub.add_parser("validate", help="check a scene file against the method's rules",
@@ -297,6 +312,9 @@ def _summary(plan, scene, start, goal) -> list[str]:
     lines.append(f"graph:    {plan.graph.number_of_nodes()} nodes, {plan.graph.number_of_edges()} edges; "
                  f"free/candidates: {', '.join(fams)}")
     lines.append("timings:  " + ", ".join(f"{k} {v:.3g} s" for k, v in plan.timings.items()))
+    if plan.certificate is not None:
+        lines.append("certificate:")
+        lines += ["  " + line for line in plan.certificate.summary().splitlines()]
     return lines
 
 
@@ -370,7 +388,7 @@ def _plan(args) -> int:
     scene = load_scene_arg(args.scene)
     start, goal, reason = _query(args, scene)
     crosscheck = _ocp_crosscheck() if args.check_ocp else None     # fail before planning
-    result = run_plan(scene, start, goal)
+    result = run_plan(scene, start, goal, resolution=args.chain_search)
     if result.path is None:
         print("mwr: infeasible: " + " ".join((reason or result.reason or result.status).split()), file=sys.stderr)
         return EXIT_INFEASIBLE
@@ -584,7 +602,25 @@ def plan_document(plan, scene, *, samples: int = 400, goal=None) -> dict:
         "jump_points": jps,
         "counts": counts,
         "timings": {k: float(v) for k, v in plan.timings.items()},
+        "certificate": _certificate_json(plan.certificate),
     }
+
+
+def _certificate_json(c) -> dict | None:
+    """The plan's certificate (mwr.certificate) as plain JSON: costs, the search's accounting, the chain, residuals."""
+    if c is None:
+        return None
+    res = c.resolution
+    num = (lambda v: None if v is None or not math.isfinite(v) else float(v))
+    return {"families_cost": num(c.families_cost), "polished_cost": num(c.polished_cost),
+            "search_cost": num(c.search_cost), "final_cost": num(c.final_cost), "source": c.source,
+            "resolution": None if res is None else {"samples_per_b": res.samples_per_b, "headings": res.headings},
+            "bound": num(c.bound), "exhaustive": bool(c.exhaustive), "configurations": int(c.configurations),
+            "tube": int(c.tube), "expanded": int(c.expanded), "checked": int(c.checked),
+            "chain": [{"kind": ev.kind, "obstacle": ev.obstacle, "params": [float(v) for v in ev.params]}
+                      for ev in c.chain.events],
+            "gradient_norm": num(c.gradient_norm), "max_tangent_error": num(c.max_tangent_error),
+            "max_lambda3": num(c.max_lambda3), "max_residual": num(c.max_residual), "max_abs_phi": num(c.max_abs_phi)}
 
 
 # --------------------------------------------------------------------------------------

@@ -6,15 +6,17 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    (:func:`mwr.polish.polish`): its events' parameters move to the stationary point of
    the exact chain cost, keeping the path collision-free;
 1b. restarts from contacts: at every rotation in place at a contact, the families are run
-   again on the longer side of it — from the configuration after the rotation to the goal,
-   or from the start to the configuration before it — and the joined path polished — a contact that the families
+   again from the configuration after the rotation to the goal and from the start to the
+   configuration before it, and the joined paths polished — a contact that the families
    reach is then a terminal with every family of its own (the cheap partial step of the
    chain search);
 2. the bounded chain search (:func:`mwr.chain_search.chain_search`) looks for a chain of
    sampled contact configurations cheaper than ``U·(1 + slack)``, with the polished
    chain's own contacts and the start's and goal's nearest boundary points added to the
    samples (so that starts and goals right at an obstacle are resolved);
-3. the chain it finds (if any) is polished; the cheapest free result is returned.
+3. the chain it finds (if any) is polished; the cheapest free result is returned;
+4. steps 1b–3 are repeated from the new best path while a round improves it (at most 3
+   rounds by default).
 
 Every path this returns is an exact path (RS words, rotations, boundary arcs) that the
 exact collision check passed; the planner verifies it once more.
@@ -93,32 +95,29 @@ def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
     """Paths through each contact rotation of ``path`` with the families re-run from/to the contact (step 1b)."""
     out = []
     q = path.junctions
-    spent = 0.0
     for k, seg in enumerate(path.segments):
-        before = spent
-        spent += seg.cost(path.b)
         if not (isinstance(seg, Segment) and seg.kind == "P") or not scene.obstacles:
             continue
         if scene.nearest_boundary(q[k])[1] > 1e-7:
             continue
-        # the families are re-run on the longer side of the contact (the shorter one is what they just built)
-        if before <= path.cost - spent:
-            tail = families(tuple(q[k + 1]), q1)
-            if tail is not None:
-                out.append(Path(path.start, path.segments[:k + 1], path.b).concatenate(tail, tol=1e-9))
-        else:
-            lead = families(q0, tuple(q[k]))
-            if lead is not None:
-                out.append(lead.concatenate(Path(tuple(q[k]), path.segments[k:], path.b), tol=1e-9))
+        tail = families(tuple(q[k + 1]), q1)
+        if tail is not None:
+            out.append(Path(path.start, path.segments[:k + 1], path.b).concatenate(tail, tol=1e-9))
+        lead = families(q0, tuple(q[k]))
+        if lead is not None:
+            out.append(lead.concatenate(Path(tuple(q[k]), path.segments[k:], path.b), tol=1e-9))
     return out
 
 
 def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resolution(), slack: float = 0.0,
-             families=None, max_expansions: int | None = None) -> Completion:
+             families=None, max_expansions: int | None = None, rounds: int = 3) -> Completion:
     """Stages 1–3 of the module docstring from the families' ``path``.
 
     ``families(qa, qb)`` returns the families' path between two configurations (or None),
     for the restarts of step 1b (skipped without it); ``resolution=None`` skips the search.
+    Steps 1b–3 are repeated from the new best path while a round improves it (at most
+    ``rounds``): a chain found by the search brings contacts of its own to restart from
+    and to sample at. The last search run is the one the certificate reports.
     """
     t0 = time.perf_counter()
     families_cost = path.cost
@@ -129,30 +128,37 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         best, source, best_chain = pol0.path, "polish", pol0.chain
     polished = best.cost
     t1 = time.perf_counter()
-    if families is not None:
-        for cand in _restarts(scene, best, q0, q1, families):
-            if abs(cand.cost - best.cost) <= 1e-9 * (1.0 + best.cost) or cand.cost > 1.01 * best.cost:
-                continue                  # the same path again, or too dear for polishing to matter
-            pol = polish(Chain.from_path(cand, scene), scene)
-            for p, ch, gr in ((cand, None, math.nan), (pol.path, pol.chain, pol.gradient_norm)):
-                if p is not None and p.cost < _gain(best):
-                    best, source, best_chain, grad = p, "restart", ch or Chain.from_path(p, scene), gr
-    t2 = time.perf_counter()
     search = None
-    t3 = t4 = t2
-    if resolution is not None and scene.obstacles:
+    t_restart = t_search = t_polish = 0.0
+    for _ in range(max(1, int(rounds))):
+        before = best.cost
+        ta = time.perf_counter()
+        if families is not None:
+            for cand in _restarts(scene, best, q0, q1, families):
+                pol = polish(Chain.from_path(cand, scene), scene)
+                for p, ch, gr in ((cand, None, math.nan), (pol.path, pol.chain, pol.gradient_norm)):
+                    if p is not None and p.cost < _gain(best):
+                        best, source, best_chain, grad = p, "restart", ch or Chain.from_path(p, scene), gr
+        tb = time.perf_counter()
+        t_restart += tb - ta
+        if resolution is None or not scene.obstacles:
+            break
         # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
-        search = chain_search(scene, q0, q1, bound=best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost), resolution=resolution,
-                              extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions)
-        t3 = time.perf_counter()
+        search = chain_search(scene, q0, q1, bound=best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost),
+                              resolution=resolution, extra=_extra_samples(scene, best_chain, q0, q1),
+                              max_expansions=max_expansions)
+        tc = time.perf_counter()
+        t_search += tc - tb
         if search.path is not None:
             if search.path.cost < _gain(best):
                 best, source, best_chain, grad = search.path, "chain search", search.chain, math.nan
             pol = polish(search.chain, scene)
             if pol.path is not None and pol.path.cost < _gain(best):
                 best, source, best_chain, grad = pol.path, "chain search", pol.chain, pol.gradient_norm
-        t4 = time.perf_counter()
+        t_polish += time.perf_counter() - tc
+        if not best.cost < before - 1e-12 * (1.0 + before):
+            break              # this round found nothing: its search certifies the answer at its resolution
     if math.isnan(grad):
         grad = polish(best_chain, scene).gradient_norm
-    timings = {"polish": (t1 - t0) + (t4 - t3), "restarts": t2 - t1, "chain_search": t3 - t2}
+    timings = {"polish": (t1 - t0) + t_polish, "restarts": t_restart, "chain_search": t_search}
     return Completion(best, source, families_cost, polished, search, best_chain, grad, resolution, timings)

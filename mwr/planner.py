@@ -27,9 +27,14 @@ free by construction, since a point of ∂P_j is at distance r from O_j and, the
 obstacles being disjoint, farther than r from every other O_i), the end equal to the
 goal, the cost equal to the sum of the segment costs.
 
+After the families, :mod:`mwr.completion` polishes the answer read as a contact chain,
+restarts the families from its contact rotations, and runs the bounded chain search of
+:mod:`mwr.chain_search`; ``Plan.certificate`` (:mod:`mwr.certificate`) records what
+that proves.
+
 Completeness: every path of the graph is feasible, so the answer is an upper bound of
 the optimum; it is the optimum when the graph holds the optimal path's edges. Known
-gaps: a departure/arrival or an E3 root that the grids do not bracket (stated in
+gaps of the families alone (the completion stage covers part of them, at its resolution): a departure/arrival or an E3 root that the grids do not bracket (stated in
 :mod:`mwr.graph.jumps` and :mod:`mwr.graph.equal_angle`), E3 with more than two arches,
 arrivals made of k > 1 zig-zags longer than an RS word (more than two cusps), and
 paths through more than two touches.
@@ -103,9 +108,11 @@ class JumpPoint:
 class Plan:
     """The result of :func:`plan` (like scipy's OptimizeResult: everything worth inspecting).
 
-    ``status`` "optimal" means the shortest path of the graph that was built; while edge
-    families are missing (module docstring) it can exceed the true optimum — check
-    :attr:`jump_points` against the Lemmas (MATH.md §5) to see whether it is an extremal.
+    ``status`` "optimal" means: the shortest path of the graph that was built, polished as a
+    contact chain, and not beaten by any sampled chain of the bounded chain search;
+    :attr:`certificate` says at which resolution, whether that search was exhaustive, and
+    how well the first-order conditions hold. It can still exceed the true optimum (a
+    chain whose events fall between the samples) — see ``docs/theory.md`` §6.
     ``graph`` holds the scene's edges and the query's free edges that were checked (the
     others could not shorten the path, module docstring); it is frozen, and its edge data
     dicts are shared with the cached scene graph (copy it with ``nx.Graph(plan.graph)`` to

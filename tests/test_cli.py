@@ -452,3 +452,26 @@ def test_python_dash_m_mwr_plan(tmp_path):
     assert res.returncode == 0, res.stderr
     doc = json.loads((tmp_path / "p.json").read_text())
     assert float(_summary_value(res.stdout, "cost")) == pytest.approx(doc["cost"], rel=1e-9)
+
+
+def test_plan_prints_and_writes_the_certificate(tmp_path, capsys):
+    """The certificate of the completion stage (mwr.certificate) reaches the summary and the JSON."""
+    out = tmp_path / "p.json"
+    assert cli.main(["plan", "single_disc", "--json", str(out), "--chain-search", "1,8"]) == 0
+    text, _ = capsys.readouterr()
+    assert "certificate:" in text and "exhaustive below" in text and "1 samples per b, 8 headings" in text
+    cert = json.loads(out.read_text())["certificate"]
+    expected = mwr.plan(mwr.scenes.load("single_disc"), resolution=mwr.Resolution(1, 8)).certificate
+    assert cert["resolution"] == {"samples_per_b": 1, "headings": 8}
+    assert cert["exhaustive"] is True and cert["configurations"] == expected.configurations
+    assert cert["final_cost"] == pytest.approx(expected.final_cost, rel=1e-12)
+    assert [e["kind"] for e in cert["chain"]] == [ev.kind for ev in expected.chain.events]
+
+
+def test_chain_search_off_and_bad_values(capsys):
+    assert cli.main(["plan", "single_disc", "--chain-search", "off"]) == 0
+    text, _ = capsys.readouterr()
+    assert "chain search off" in text
+    assert cli.main(["plan", "single_disc", "--chain-search", "2"]) == 2
+    _, err = capsys.readouterr()
+    assert "--chain-search" in err and "SAMPLES,HEADINGS" in err and "Traceback" not in err
