@@ -33,7 +33,7 @@ def main() -> None:
     for seed in range(args.first, args.first + args.n):
         sc = adversarial_scene(seed)
         t = time.perf_counter()
-        p = mwr.plan(sc)
+        p = mwr.plan(sc, cache=False)
         tp = time.perf_counter() - t
         c = p.certificate
         line = (f"{seed:4d} {sc.name:28s} plan {p.cost:.9f} families {c.families_cost:.9f} ({c.source}) "

@@ -64,8 +64,8 @@ def timed(f):
 
 def timed_plan(scene, repeat: int):
     """Cold plan (graph built inside) and the median of ``repeat`` warm queries."""
-    p, cold = timed(lambda: mwr.plan(scene))
-    warm = [timed(lambda: mwr.plan(scene))[1] for _ in range(repeat)]
+    p, cold = timed(lambda: mwr.plan(scene, cache=False))
+    warm = [timed(lambda: mwr.plan(scene, cache=False))[1] for _ in range(repeat)]
     return p, cold, statistics.median(warm) if warm else math.nan
 
 
@@ -137,8 +137,8 @@ def bench_scaling(sizes, seeds_for, repeat: int) -> None:
         for seed in seeds:
             scene = random_scene(seed, n)
             _, build = timed(lambda: mwr.build_graph(scene))
-            p, query = timed(lambda: mwr.plan(scene))
-            q = [timed(lambda: mwr.plan(scene))[1] for _ in range(max(1, repeat if n < 20 else 1))]
+            p, query = timed(lambda: mwr.plan(scene, cache=False))
+            q = [timed(lambda: mwr.plan(scene, cache=False))[1] for _ in range(max(1, repeat if n < 20 else 1))]
             builds.append(build)
             queries.append(query)
             warms.append(statistics.median(q))
@@ -186,7 +186,7 @@ def bench_stages(seeds) -> None:
     for seed in seeds:
         scene = random_scene(seed, 10)
         mwr.build_graph(scene)
-        p, t = timed(lambda: mwr.plan(scene))
+        p, t = timed(lambda: mwr.plan(scene, cache=False))
         c = p.certificate
         totals.append(t)
         fams.append(p.timings["families"])

@@ -260,18 +260,10 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
                 for e in back:
                     heapq.heappush(heap, e)
                 tc = time.perf_counter()
-                # a free piece costs at least the detour around every obstacle: a cheaper word must collide
-                ua, va = np.array([a[3] for a in todo]), np.array([a[2] for a in todo])
-                cost = np.array([a[1] for a in todo]) - g_best[ua]
-                doomed = cost < detour.lengths(p[ua], p[va]) - 1e-9 * (1.0 + cost)
-                pruned += int(doomed.sum())
-                for a in (a for a, dm in zip(todo, doomed) if dm):
-                    checked[(a[3], a[2], a[5])] = None
-                rest = [a for a, dm in zip(todo, doomed) if not dm]
-                for a, pick in zip(rest, _check_pieces(scene, Q, [(x[3], x[2], x[5]) for x in rest], words,
+                for a, pick in zip(todo, _check_pieces(scene, Q, [(x[3], x[2], x[5]) for x in todo], words,
                                                        word_cache)):
                     checked[(a[3], a[2], a[5])] = pick
-                n_checked += len(rest)
+                n_checked += len(todo)
                 t_check += time.perf_counter() - tc
                 for a in todo[1:]:
                     push(a[0], a[1], a[2], a[3], a[4], a[5])
@@ -328,6 +320,12 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
         d = free_distance(np.broadcast_to(Q[v], (len(tgt), 3)), Q[tgt], b)
         gn = g + d
         keep = (gn + h[tgt] < U) & (gn < g_best[tgt])
+        if np.any(keep):
+            # a free piece costs at least the detour around every obstacle: a cheaper word must collide
+            k = np.nonzero(keep)[0]
+            cut = d[k] < detour.lengths(p[v], p[tgt[k]]) - 1e-9 * (1.0 + d[k])
+            keep[k[cut]] = False
+            pruned += int(cut.sum())
         at_goal = np.nonzero(keep & (tgt == 1))[0]
         if len(at_goal) and (v, 1, 0) not in checked:
             # the edge to G is checked at once: a free one is a path, and its cost bounds everything after
@@ -359,12 +357,12 @@ _DETOURS: dict = {}
 
 
 def _detour_bound(scene) -> DetourBound:
-    """The scene's :class:`~mwr.detour.DetourBound` (cached per scene object)."""
+    """The scene's :class:`~mwr.detour.DetourBound` (polygon vertices b/2 apart; cached per scene object)."""
     hit = _DETOURS.get(id(scene))
     if hit is None or hit[0] is not scene:
         if len(_DETOURS) > 32:
             _DETOURS.clear()
-        hit = _DETOURS[id(scene)] = (scene, DetourBound(scene))
+        hit = _DETOURS[id(scene)] = (scene, DetourBound(scene, spacing=0.5 * scene.robot.b))
     return hit[1]
 
 

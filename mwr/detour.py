@@ -2,8 +2,10 @@
 
 Every path's cost is at least the length of its centre's trace (cost rate
 max(|v|, b|ω|) ≥ |v|), and a free trace never enters the interior of a grown obstacle
-P_j. For each P_j this module keeps an inscribed convex polygon Q_j (vertices on ∂P_j,
-evenly in arc length, pulled towards its centroid by 1e-9 of its size so that every
+P_j. For a grown disc the shortest curve around it is in closed form (tangents and an
+arc; its radius taken 1e-9 smaller). For any other P_j this module keeps an inscribed convex
+polygon Q_j (vertices on ∂P_j: the ends of its flat pieces, and points at most ``spacing``
+apart along its curved ones, pulled towards its centroid by 1e-9 of its size so that every
 point of ∂P_j lies strictly outside): Q_j ⊂ P_j, so a curve avoiding int P_j avoids
 int Q_j too, and the shortest curve from a to b avoiding int Q_j — the straight segment
 where it misses Q_j, else the shorter of the two taut strings over Q_j (tangent from a,
@@ -18,6 +20,8 @@ import math
 
 import numpy as np
 
+from .geometry import Disc
+
 __all__ = ["DetourBound"]
 
 
@@ -28,10 +32,23 @@ class DetourBound:
         b = scene.robot.b
         spacing = 0.25 * b if spacing is None else spacing
         self.polys = []
+        self.discs = []
         for j in range(len(scene.obstacles)):
+            ob = scene.obstacles[j]
+            if isinstance(ob, Disc):
+                # a grown disc: the detour around it in closed form (tangents and an arc), radius shrunk by 1e-9
+                R = (ob.radius + scene.robot.r) * (1.0 - 1e-9)
+                self.discs.append((np.asarray(ob.center, dtype=float), R))
+                continue
             g = scene.grown(j)
-            k = max(8, int(math.ceil(g.length / spacing)))
-            v = np.asarray(g.point(np.arange(k) * (g.length / k)), dtype=float)
+            # vertices at every piece's start, and every `spacing` inside curved pieces (a flat needs none)
+            marks = []
+            for piece in g._pieces:
+                n = 1 if piece.kind == "flat" else max(1, int(math.ceil(piece.length / spacing)))
+                marks += [piece.s0 + i * piece.length / n for i in range(n)]
+            if len(marks) < 8:
+                marks = list(np.arange(8) * (g.length / 8))
+            v = np.asarray(g.point(np.array(marks)), dtype=float)
             c = v.mean(axis=0)
             size = float(np.max(np.hypot(*(v - c).T)))
             v = c + (v - c) * (1.0 - 1e-9)
@@ -47,6 +64,11 @@ class DetourBound:
         L = np.hypot(d[:, 0], d[:, 1])
         out = L.copy()
         ok = L > 0
+        for c, R in self.discs:
+            t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.where(ok, L * L, 1.0), 0.0, 1.0)
+            idx = np.nonzero(ok & (np.hypot(*(a + t[:, None] * d - c).T) < R))[0]
+            if len(idx):
+                out[idx] = np.maximum(out[idx], _around_disc(c, R, a[idx], b[idx]))
         for v, cum, c, size in self.polys:
             # broad phase: the segment must come within the polygon's bounding circle
             t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.where(ok, L * L, 1.0), 0.0, 1.0)
@@ -55,6 +77,15 @@ class DetourBound:
             if len(idx):
                 out[idx] = np.maximum(out[idx], _detour(v, cum, a[idx], b[idx], L[idx]))
         return out
+
+
+def _around_disc(c: np.ndarray, R: float, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Shortest a→b curve avoiding the open disc (c, R), for segments that cross it: two tangents and the arc between."""
+    pa, pb = a - c, b - c
+    da, db = np.maximum(np.hypot(*pa.T), R), np.maximum(np.hypot(*pb.T), R)
+    cos = np.clip(np.einsum("ij,ij->i", pa, pb) / (da * db), -1.0, 1.0)
+    arc = np.arccos(cos) - np.arccos(np.clip(R / da, -1, 1)) - np.arccos(np.clip(R / db, -1, 1))
+    return np.sqrt(da * da - R * R) + np.sqrt(db * db - R * R) + R * np.maximum(arc, 0.0)
 
 
 def _detour(v: np.ndarray, cum: np.ndarray, a: np.ndarray, b: np.ndarray, L: np.ndarray) -> np.ndarray:

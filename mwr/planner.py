@@ -255,7 +255,8 @@ def _fork(graph: nx.Graph) -> nx.Graph:
 
 
 def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
-         resolution: Resolution | None = Resolution(), slack: float = 0.0) -> Plan:
+         resolution: Resolution | None = Resolution(), slack: float = 0.0, max_expansions: int | None = 200,
+         cache: bool = True) -> Plan:
     """Minimum wheel-rotation path from ``start`` to ``goal`` among the scene's obstacles.
 
     Parameters
@@ -273,6 +274,13 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     slack : float
         The chain search looks for chains cheaper than (1 + slack)·U, U the best cost so
         far (default 0: only strictly cheaper sampled chains).
+    max_expansions : int or None
+        Cap on the configurations one chain search expands (default 200; None: no cap).
+        A search stopped by it is reported as not exhaustive in the certificate.
+    cache : bool
+        Return the memoised plan of an identical earlier call (same scene content, query
+        and options; the 64 most recent are kept). Plans are immutable, so this changes
+        only the time; benchmarks pass False.
 
     Returns
     -------
@@ -291,12 +299,16 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
         if m < -FREE_TOL:
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
+    key = _plan_key(scene, q0, q1, verify, resolution, slack, max_expansions) if cache else None
+    hit = _PLANS.get(key) if key is not None else None
+    if hit is not None:
+        return hit
     fam = _families(scene, q0, q1)
     if fam.path is None:
         return Plan("infeasible", math.inf, None, fam.graph, reason="no path in the graph (no free edge chain)",
                     counts=fam.counts)
     t4 = time.perf_counter()
-    done = complete(scene, fam.path, q0, q1, resolution=resolution, slack=slack,
+    done = complete(scene, fam.path, q0, q1, resolution=resolution, slack=slack, max_expansions=max_expansions,
                     families=lambda qa, qb: _families(scene, qa, qb).path)
     path = done.path
     t5 = time.perf_counter()
@@ -305,8 +317,25 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     jps = tuple(jump_points(path, scene))
     t6 = time.perf_counter()
     timings = {**fam.timings, "families": t4 - t_start, **done.timings, "verify": t6 - t5, "total": t6 - t_start}
-    return Plan("optimal", path.cost, path, fam.graph, jps, timings=timings, counts=fam.counts,
-                certificate=done.certificate(jps))
+    out = Plan("optimal", path.cost, path, fam.graph, jps, timings=timings, counts=fam.counts,
+               certificate=done.certificate(jps))
+    if key is not None:
+        if len(_PLANS) >= 64:
+            _PLANS.pop(next(iter(_PLANS)))
+        _PLANS[key] = out
+    return out
+
+
+_PLANS: dict = {}
+
+
+def _plan_key(scene: Scene, q0, q1, *options):
+    """The memo key of a query: the scene's JSON form (None where it has none, e.g. a SupportShape), query, options."""
+    try:
+        text = scene.to_json()
+    except (MwrError, TypeError, ValueError):
+        return None
+    return (text, tuple(q0), tuple(q1), options)
 
 
 @dataclass(frozen=True)
