@@ -242,3 +242,19 @@ def test_plan_reference_is_finite_monotone_and_converges_from_above(shipped_plan
     # the tangent construction is the optimum on one and two discs: the reference approaches it
     assert r2.cost - p.cost < r1.cost - p.cost or r1.cost - p.cost < 1e-9
     assert r2.cost - p.cost < 2e-3 * p.cost
+
+
+def test_an_expansion_cap_makes_the_search_say_it_is_not_exhaustive(shipped_plans):
+    sc, p = shipped_plans["two_discs"]
+    capped = chain_search(sc, sc.start, sc.goal, resolution=Resolution(1, 8), max_expansions=2)
+    assert not capped.exhaustive and capped.expanded == 3 and capped.path is None
+    full = chain_search(sc, sc.start, sc.goal, resolution=Resolution(1, 8))
+    assert full.exhaustive and full.expanded > 3
+
+
+def test_plans_are_memoised_by_scene_content_and_options():
+    a = mwr.plan(scenes.load("single_disc"))
+    assert mwr.plan(scenes.load("single_disc")) is a                      # a new Scene object, same content
+    assert mwr.plan(scenes.load("single_disc"), cache=False) is not a
+    off = mwr.plan(scenes.load("single_disc"), resolution=None)
+    assert off is not a and off.certificate.resolution is None
