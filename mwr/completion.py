@@ -87,8 +87,13 @@ def _extra_samples(scene, chain: Chain, q0, q1) -> list:
 
 
 def _gain(best: Path) -> float:
-    """A path replaces ``best`` only if cheaper by more than rounding (1e-12 relative), so ties keep the families' path."""
-    return best.cost - 1e-12 * (1.0 + best.cost)
+    """A path replaces ``best`` only if cheaper by more than 1e-9 relative.
+
+    Below that a "gain" is the families' own placement tolerance, or a step across a kink
+    of the chain cost that trades an extremal departure (e.g. a loose piece leaving an
+    arc) for a non-extremal one at the same cost: ties keep the families' path.
+    """
+    return best.cost - 1e-9 * (1.0 + best.cost)
 
 
 def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
