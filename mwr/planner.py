@@ -60,6 +60,7 @@ import numpy as np
 from . import _validate
 from .boundary_motion import BoundarySegment
 from .certificate import Certificate
+from .chain import segments_free
 from .chain_search import Resolution
 from .collision import FREE_TOL, batch_clearance
 from .completion import complete
@@ -160,23 +161,8 @@ class SceneGraph:
 
 
 def _paths_free(paths: list[Path], scene: Scene) -> np.ndarray:
-    """Whether each path's primitive segments are free, by one batched exact collision check."""
-    if not paths:
-        return np.zeros(0, dtype=bool)
-    starts, kinds, amounts, owner = [], [], [], []
-    for i, path in enumerate(paths):
-        q = path.junctions
-        for k, seg in enumerate(path.segments):
-            if isinstance(seg, Segment):
-                starts.append(q[k])
-                kinds.append(seg.kind)
-                amounts.append(seg.amount)
-                owner.append(i)
-    free = np.ones(len(paths), dtype=bool)
-    if starts:
-        bad = np.asarray(owner)[~_segments_free(np.array(starts), kinds, np.array(amounts), scene)]
-        free[bad] = False
-    return free
+    """Whether each path's primitive segments are free, by one batched exact collision check (deciding only)."""
+    return segments_free(paths, scene)
 
 
 def _segments_free(starts: np.ndarray, kinds, amounts: np.ndarray, scene: Scene) -> np.ndarray:
