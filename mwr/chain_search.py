@@ -455,8 +455,8 @@ def _word_cost(qa, qb, b, word, cache):
 def _check_pieces(scene, Q, edges, words, cache) -> list[Path | None]:
     """The first free path of each free-piece edge (u, v, word), or None: batched exact checks.
 
-    Word 0 is the RS-optimal word, built for all edges at once
-    (:func:`~mwr.reeds_shepp.shortest_free_paths`); only where it collides are the
+    Word 0 is the RS-optimal word, built for all edges at once as arrays (:class:`_RSRows`,
+    with its one-sided sampled collision test first); only where it collides are the
     equal-cost alternatives tried (:func:`~mwr.chain.free_piece_candidates`, with the
     loose paths unless ``words`` > 1). Word k > 0 is the k-th cheapest RS word.
     """

@@ -484,8 +484,8 @@ def shortest_free_paths(q0, q1, b: float) -> list[Path]:
 
     The shortest candidate of every pair is found by :func:`candidate_costs` and its
     amounts by one :func:`candidate_amounts` call; zero-length segments are dropped. No
-    validation (internal batch use); equals :func:`shortest_free_path` pair by pair
-    (tested).
+    validation (internal batch use); the cost and the end equal :func:`shortest_free_path`'s
+    pair by pair (tested; where two words tie, either may be returned).
     """
     q0, q1 = np.broadcast_arrays(np.atleast_2d(np.asarray(q0, dtype=float)), np.atleast_2d(np.asarray(q1, dtype=float)))
     if not len(q0):

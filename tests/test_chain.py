@@ -258,3 +258,16 @@ def test_plans_are_memoised_by_scene_content_and_options():
     assert mwr.plan(scenes.load("single_disc"), cache=False) is not a
     off = mwr.plan(scenes.load("single_disc"), resolution=None)
     assert off is not a and off.certificate.resolution is None
+
+
+def test_shortest_free_paths_is_shortest_free_path_pair_by_pair():
+    from mwr.reeds_shepp import shortest_free_paths
+
+    rng = np.random.default_rng(11)
+    a, c = rng.uniform(-2, 2, (200, 3)), rng.uniform(-2, 2, (200, 3))
+    for p, x, y in zip(shortest_free_paths(a, c, 0.35), a, c):
+        ref = shortest_free_path(x, y, 0.35)
+        # the same optimal cost, reaching y exactly (where two words tie, either may be returned)
+        assert p.cost == pytest.approx(ref.cost, abs=1e-12)
+        assert np.abs(p.junctions[-1][:2] - y[:2]).max() <= 1e-12
+        assert heading_error(p.junctions[-1][2], y[2]) <= 1e-12
