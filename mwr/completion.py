@@ -33,6 +33,7 @@ import numpy as np
 from .certificate import Certificate, lemma_checks
 from .chain import Chain
 from .chain_search import Resolution, chain_search
+from .errors import MwrError
 from .path import Path, Segment
 from .polish import polish
 
@@ -105,12 +106,19 @@ def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
             continue
         if scene.nearest_boundary(q[k])[1] > 1e-7:
             continue
-        tail = families(tuple(q[k + 1]), q1)
-        if tail is not None:
-            out.append(Path(path.start, path.segments[:k + 1], path.b).concatenate(tail, tol=1e-9))
-        lead = families(q0, tuple(q[k]))
-        if lead is not None:
-            out.append(lead.concatenate(Path(tuple(q[k]), path.segments[k:], path.b), tol=1e-9))
+        # a restart is optional: a query the families cannot answer from a contact is skipped, never raised
+        try:
+            tail = families(tuple(q[k + 1]), q1)
+            if tail is not None:
+                out.append(Path(path.start, path.segments[:k + 1], path.b).concatenate(tail, tol=1e-9))
+        except MwrError:
+            pass
+        try:
+            lead = families(q0, tuple(q[k]))
+            if lead is not None:
+                out.append(lead.concatenate(Path(tuple(q[k]), path.segments[k:], path.b), tol=1e-9))
+        except MwrError:
+            pass
     return out
 
 
