@@ -99,7 +99,7 @@ def _free_far(rng, scene: Scene, lo, hi, margin: float):
 
 def _draw(kind: str, rng) -> Scene:
     robot = _robot(rng)
-    b, r = robot.b, robot.r
+    r = robot.r
     obstacles: list = []
     start = goal = None
     if kind == "near_start":
