@@ -46,15 +46,23 @@ def test_tangent_swings_arrive_tangentially():
 
 
 def test_contact_candidates_reach_their_vertices():
+    """Counts both kinds of candidate it checks: an empty ``contact_edges`` (or one that lost either kind) fails
+    here instead of passing with nothing checked."""
     sc = scenes.load("fig4_equal_angle")
     b = sc.robot.b
+    to_goal = to_vertex = 0
     for c in contact_edges("I", sc.start, 0, sc.grown(0), b, other=("G", sc.goal),
                            boundaries=[(k, sc.grown(k)) for k in range(2)]):
+        if c.u == "I":
+            assert np.abs(np.array(c.path.start) - np.array(sc.start)).max() <= 1e-12
         if c.v == "G":
             assert np.abs(np.array(c.path.end[:2]) - sc.goal[:2]).max() <= 1e-9
+            to_goal += 1
         elif c.u == "I":
             g = sc.grown(c.v.obstacle)
             assert np.abs(np.array(c.path.end[:2]) - g.point(c.v.s)).max() <= 1e-9
+            to_vertex += 1
+    assert to_vertex > 0 and to_goal > 0, (to_goal, to_vertex)
 
 
 def test_fig4_plan_agrees_with_the_uniform_ocp():

@@ -20,9 +20,32 @@ def test_readme_python_blocks_run():
         exec(compile(block, "README.md", "exec"), {})
 
 
-@pytest.mark.parametrize("name", ["reeds_shepp", "path", "robot", "extremal", "loose", "collision", "scenes"])
+def _modules_with_examples():
+    """Every module of mwr and ocp whose source holds a ``>>>`` example, as a dotted name."""
+    found = []
+    for pkg in ("mwr", "ocp"):
+        for f in sorted((ROOT / pkg).rglob("*.py")):
+            if ">>>" in f.read_text():
+                parts = f.relative_to(ROOT).with_suffix("").parts
+                found.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    return found
+
+
+# the modules whose examples must run: a module that gains examples is found by the discovery above and checked
+# against this list, so a new example cannot be left out of the run
+DOCTESTED = ["mwr.collision", "mwr.geometry.distance", "mwr.reeds_shepp", "mwr.scene", "mwr.scenes"]
+
+
+def test_every_module_with_examples_is_doctested():
+    assert sorted(_modules_with_examples()) == sorted(DOCTESTED)
+
+
+@pytest.mark.parametrize("name", DOCTESTED)
 def test_docstring_examples(name):
-    result = doctest.testmod(importlib.import_module(f"mwr.{name}"), optionflags=doctest.ELLIPSIS)
+    """Each module runs at least one example (``attempted > 0``): a module without examples would pass
+    ``failed == 0`` with nothing run, which is how path/robot/extremal/loose sat in this list before."""
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f"{name} has no examples"
     assert result.failed == 0
 
 

@@ -86,7 +86,23 @@ def test_every_edge_is_drawn_along_its_own_path(fig_ax, planned):
 
 
 def test_unknown_family_gets_a_stable_colour():
-    assert plot.family_color("E9") == plot.family_color("E9")
+    """Stable means the same in another interpreter with another string-hash seed (a colour from ``hash(name)``
+    would differ there; comparing a colour with itself, as this test once did, could not fail)."""
+    import subprocess
+    import sys
+
+    import matplotlib.colors
+
+    names = ["E10", "E42", "X", "contact-2"]            # not in FAMILY_COLORS (E1–E9 are)
+    assert not set(names) & set(plot.FAMILY_COLORS)
+    here = [plot.family_color(n) for n in names]
+    code = f"from mwr import plot; print(' '.join(plot.family_color(n) for n in {names!r}))"
+    for seed in ("1", "2"):
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                             env={**__import__("os").environ, "PYTHONHASHSEED": seed, "MPLBACKEND": "Agg"})
+        assert out.stdout.split() == here
+    assert all(matplotlib.colors.is_color_like(c) for c in here)
+    assert not set(here) & set(plot.FAMILY_COLORS.values())          # never mistaken for a known family
     assert plot.family_color("E1") == plot.FAMILY_COLORS["E1"]
 
 

@@ -29,7 +29,10 @@ def test_vector_fields():
     q = np.array([[1.0, 2.0, 0.3], [0.0, 0.0, -2.0]])
     f1, f2 = r.f1(q), r.f2(q)
     np.testing.assert_allclose(f1[:, :2], 0.5 * np.c_[np.cos(q[:, 2]), np.sin(q[:, 2])])
-    np.testing.assert_allclose(f1[:, 2], -1.0) and np.testing.assert_allclose(f2[:, 2], 1.0)
+    # two statements: `assert_allclose(...) and assert_allclose(...)` never ran the second (the first returns None)
+    np.testing.assert_allclose(f1[:, 2], -1.0 / (2 * r.b))
+    np.testing.assert_allclose(f2[:, 2], 1.0 / (2 * r.b))
+    np.testing.assert_allclose(f2[:, :2], f1[:, :2])
     # u1 = u2 = 1 drives straight at unit speed; u1 = -u2 rotates in place at 1/b
     np.testing.assert_allclose(r.velocity(q[0], 1, 1), [math.cos(0.3), math.sin(0.3), 0.0])
     np.testing.assert_allclose(r.velocity(q[0], -1, 1), [0, 0, 2.0])
