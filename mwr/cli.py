@@ -7,6 +7,7 @@ Subcommands::
     mwr scenes
     mwr figures [--out DIR] [--fast] [--only NAME ...]
     mwr demo [--start X,Y,T] [--goal X,Y,T] [--b B] [--r R] [--out F.png]
+    mwr sweep SPEC.json [-o OUT.parquet] [--workers N] [--scheduler ADDRESS] (mwr.cli_sweep)
 
 ``SCENE`` is a scene JSON file or the name of a shipped scene (``mwr scenes``).
 ``plan`` prints a human-readable summary (cost, word, jump points, graph counts,
@@ -154,6 +155,8 @@ def _build_parser() -> argparse.ArgumentParser:
     figures.add_argument("--fast", action="store_true", help="coarser grids and fewer frames (for tests)")
     figures.add_argument("--only", nargs="+", metavar="NAME", help="make only these figures")
     figures.set_defaults(run=_figures)
+    from .cli_sweep import add_sweep_parser      # mwr sweep (mwr.sweep)
+    add_sweep_parser(sub)
     return parser
 
 
@@ -261,10 +264,27 @@ def _scenes(args) -> int:
     return EXIT_OK
 
 
+def _say(text: str, file=None) -> None:
+    """Print one line, escaping what the stream cannot encode (a lone surrogate, a non-UTF-8 terminal)."""
+    file = sys.stdout if file is None else file
+    enc = getattr(file, "encoding", None) or "utf-8"
+    print(text.encode(enc, "backslashreplace").decode(enc, "replace"), file=file)
+
+
+def _error_lines(exc: MwrError) -> list[str]:
+    """``mwr: error: <problem>``, one line per rule broken (see :attr:`mwr.errors.MwrError.problems`)."""
+    return ["mwr: error: " + " ".join(p.split()) for p in exc.problems]
+
+
 def _validate_cmd(args) -> int:
-    scene = load_scene_arg(args.scene)
+    try:
+        scene = load_scene_arg(args.scene)
+    except MwrError as exc:
+        for line in _error_lines(exc):
+            _say(line, sys.stderr)
+        return EXIT_INPUT
     r = scene.robot
-    print(f"ok: {scene.name or args.scene}: {len(scene.obstacles)} obstacles, b = {r.b:g}, r = {r.r:g}; "
+    _say(f"ok: {scene.name or args.scene}: {len(scene.obstacles)} obstacles, b = {r.b:g}, r = {r.r:g}; "
           f"grown obstacles pairwise disjoint"
           + ("; start and goal free" if scene.start is not None and scene.goal is not None else "")
           + (f"; {len(scene.queries)} stored queries" if scene.queries else ""))
@@ -651,11 +671,11 @@ def main(argv=None) -> int:
     except SystemExit as exc:             # --help / --version
         return exc.code if isinstance(exc.code, int) else 0
     except _UsageError as exc:
-        print("mwr: error: " + " ".join(str(exc).split()) + " (see mwr --help)", file=sys.stderr)
+        _say("mwr: error: " + " ".join(str(exc).split()) + " (see mwr --help)", sys.stderr)
         return 2
     except MwrError as exc:
-        print("mwr: error: " + " ".join(str(exc).split()), file=sys.stderr)
+        _say("mwr: error: " + " ".join(str(exc).split()), sys.stderr)
         return EXIT_INPUT
     except _OcpUnavailable as exc:
-        print("mwr: error: " + " ".join(str(exc).split()), file=sys.stderr)
+        _say("mwr: error: " + " ".join(str(exc).split()), sys.stderr)
         return EXIT_OCP

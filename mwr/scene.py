@@ -17,7 +17,9 @@ Rules
 * ``start`` and ``goal``, when given, are finite (x, y, θ) whose centre is free:
   sd((x, y), O_i) ≥ r for every i. A centre at distance exactly r (the robot touching
   an obstacle, the centre on ∂P_i) is allowed: the free space is closed. A rounding
-  allowance of 1e-12·max(1, r, |x|, |y|) lets points computed on ∂P_i pass;
+  allowance of ``CONTACT_TOL``·max(r, |x|, |y|) = 1e-12·max(r, |x|, |y|) (relative, so
+  the same for a scaled scene) lets points computed on ∂P_i pass; the planner uses the
+  same rule;
 * ``bounds`` (xmin, ymin, xmax, ymax) are for drawing and samplers only, never walls;
   by default the union of the grown obstacles' bounding boxes and of the robot discs at
   start and goal, padded by max(r, 5 % of the larger side).
@@ -60,7 +62,7 @@ import numpy as np
 
 from . import _validate
 from .errors import InvalidConfigurationError, InvalidInputError, InvalidParameterError, InvalidSceneError, \
-    InvalidShapeError, MwrError
+    InvalidShapeError, MwrError, combine, prefixed
 from .geometry.base import ConvexShape
 from .geometry.boundary import GrownBoundary
 from .geometry.distance import shape_distance
@@ -70,7 +72,11 @@ from .robot import Robot
 __all__ = ["Scene", "Query", "load_scene", "CONTACT_TOL"]
 
 CONTACT_TOL = 1e-12
-"""Relative rounding allowance for "free": sd ≥ r − CONTACT_TOL·max(1, r, |x|, |y|)."""
+"""Relative rounding allowance for "free": sd ≥ r − CONTACT_TOL·max(r, |x|, |y|).
+
+The one tolerance for a start or goal touching an obstacle: scene validation,
+:meth:`Scene.is_free` and :func:`mwr.plan` all use it.
+"""
 
 _FIELDS = ("name", "description", "robot", "obstacles", "bounds", "start", "goal", "queries")
 _QUERY_FIELDS = ("name", "start", "goal", "valid", "description")
@@ -83,6 +89,111 @@ def _fmt(x: float, other: float | None = None) -> str:
         if other is None or s != f"{other:.{digits}g}":
             return s
     return repr(float(x))
+
+
+def _free_tol(r: float, p) -> float:
+    """The rounding allowance of "free" at the point p: CONTACT_TOL·max(r, |x|, |y|) (scale-invariant)."""
+    return CONTACT_TOL * max(r, abs(float(p[0])), abs(float(p[1])))
+
+
+def _collect(errors: list, fn, *args):
+    """``fn(*args)``, or None after appending its :class:`MwrError` to ``errors`` (so that every rule is reported)."""
+    try:
+        return fn(*args)
+    except MwrError as exc:
+        errors.append(exc)
+        return None
+
+
+def _text(value, label: str) -> str:
+    """A string that can be printed and written as UTF-8 (no lone surrogates such as "\\ud800")."""
+    if not isinstance(value, str):
+        raise InvalidSceneError(f"{label} must be a string, got {type(value).__name__}")
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise InvalidSceneError(f"{label} must be valid Unicode text: it holds the lone surrogate "
+                                f"{value[exc.start]!r} at position {exc.start}") from None
+    return value
+
+
+def _check_free(shapes, r: float, q, label: str) -> None:
+    """Raise if the robot centred at q is not free: sd((x, y), O_i) < r − CONTACT_TOL·max(r, |x|, |y|).
+
+    ``shapes`` are (index, shape) pairs; the message names the nearest offending index.
+    """
+    if not shapes:
+        return
+    p = np.array(q[:2], dtype=float)
+    d = np.array([float(o.signed_distance(p)) for _, o in shapes])
+    k = int(np.argmin(d))
+    if d[k] < r - _free_tol(r, p):
+        where = "; the centre is inside the obstacle" if d[k] < 0 else ""
+        raise InvalidSceneError(f"{label} is in collision with obstacle {shapes[k][0]} "
+                                f"(distance {_fmt(d[k], r)} < r = {_fmt(r, d[k])}{where})")
+
+
+MAX_LISTED_OVERLAPS = 20
+"""Overlapping pairs listed one by one; past this many the check stops and says that more overlap."""
+
+
+def _overlap_line(i: int, j: int, d: float, r: float) -> str:
+    inside = f" (the obstacles themselves overlap by {_fmt(-d)})" if d < 0 else ""
+    return (f"grown obstacles {i} and {j} overlap: their distance {_fmt(d, 2 * r)}{inside} is not more than "
+            f"2r = {_fmt(2 * r, d)}; the method needs disjoint P_i")
+
+
+def overlap_problems(shapes, r: float) -> list[str]:
+    """One line per pair of grown obstacles that are not disjoint: dist(O_i, O_j) ≤ 2r.
+
+    ``shapes`` are (index, shape) pairs. Broad phase: a k-d tree over the bounding circles
+    of the bounding boxes (centre c_i, radius ρ_i) yields the pairs with
+    |c_i − c_j| ≤ ρ_i + ρ_j + 2r (a superset of the overlapping ones, with a relative
+    allowance of 1e-9 for rounding), then the box gap test; each remaining pair gets the
+    exact :func:`~mwr.geometry.distance.shape_distance`. Pairs come in index order; after
+    :data:`MAX_LISTED_OVERLAPS` of them the check stops with a last line saying that more
+    pairs overlap.
+    """
+    n = len(shapes)
+    if n < 2:
+        return []
+    from scipy.spatial import cKDTree
+
+    boxes = np.array([o.bounding_box() for _, o in shapes], dtype=float)
+    centres = 0.5 * (boxes[:, :2] + boxes[:, 2:])
+    radii = 0.5 * np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1])
+    if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii))):
+        return ["an obstacle's bounding box is not finite; its coordinates are too large for the overlap check"]
+    scale = 1.0 + 1e-9
+    reach = (radii + radii.max() + 2 * r) * scale + 1e-300
+    tree = cKDTree(centres)
+    out: list[str] = []
+    start = 0
+    while start < n:
+        # chunks of query points holding at most ~1e6 candidate indices (bounded memory for dense files)
+        counts = tree.query_ball_point(centres[start:start + 256], reach[start:start + 256], return_length=True)
+        stop = start + max(1, int(np.searchsorted(np.cumsum(counts), 1_000_000, side="right")))
+        stop = min(stop, start + len(counts))
+        hits = tree.query_ball_point(centres[start:stop], reach[start:stop])
+        for i, js in zip(range(start, stop), hits):
+            js = np.asarray(js, dtype=int)
+            js = np.sort(js[js > i])
+            if not len(js):
+                continue
+            near = np.hypot(*(centres[js] - centres[i]).T) <= (radii[js] + radii[i] + 2 * r) * scale
+            a, bj = boxes[i], boxes[js[near]]
+            gx = np.maximum(np.maximum(a[0] - bj[:, 2], bj[:, 0] - a[2]), 0.0)
+            gy = np.maximum(np.maximum(a[1] - bj[:, 3], bj[:, 1] - a[3]), 0.0)
+            for j in js[near][np.hypot(gx, gy) <= 2 * r]:
+                d = shape_distance(shapes[i][1], shapes[int(j)][1]).distance
+                if not d > 2 * r:
+                    if len(out) == MAX_LISTED_OVERLAPS:
+                        out.append(f"more than {MAX_LISTED_OVERLAPS} pairs of grown obstacles overlap; the check "
+                                   f"stopped after listing {MAX_LISTED_OVERLAPS}")
+                        return out
+                    out.append(_overlap_line(shapes[i][0], shapes[int(j)][0], d, r))
+        start = stop
+    return out
 
 
 @dataclass(frozen=True)
@@ -104,12 +215,12 @@ class Query:
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
             raise InvalidSceneError(f"a query name must be a non-empty string, got {self.name!r}")
+        _text(self.name, "a query name")
         object.__setattr__(self, "start", _validate.configuration(self.start, f"query {self.name!r}: start"))
         object.__setattr__(self, "goal", _validate.configuration(self.goal, f"query {self.name!r}: goal"))
         if not isinstance(self.valid, bool):
             raise InvalidSceneError(f"query {self.name!r}: 'valid' must be true or false, got {self.valid!r}")
-        if not isinstance(self.description, str):
-            raise InvalidSceneError(f"query {self.name!r}: description must be a string")
+        _text(self.description, f"query {self.name!r}: description")
 
     def to_dict(self) -> dict:
         d = {"name": self.name, "start": list(self.start), "goal": list(self.goal)}
@@ -174,76 +285,52 @@ class Scene:
             raise InvalidSceneError(
                 f"obstacles must be a sequence of convex shapes, got {type(self.obstacles).__name__}")
         obstacles = tuple(self.obstacles)
+        errors: list[MwrError] = []
         for i, o in enumerate(obstacles):
             if not isinstance(o, ConvexShape):
-                raise InvalidSceneError(f"obstacle {i} is not a convex shape: got {type(o).__name__}")
+                errors.append(InvalidSceneError(f"obstacle {i} is not a convex shape: got {type(o).__name__}"))
         object.__setattr__(self, "obstacles", obstacles)
         for label in ("name", "description"):
-            if not isinstance(getattr(self, label), str):
-                raise InvalidSceneError(f"{label} must be a string, got {type(getattr(self, label)).__name__}")
-        self._check_disjoint()
+            _collect(errors, _text, getattr(self, label), label)
+        shapes = [(i, o) for i, o in enumerate(obstacles) if isinstance(o, ConvexShape)]
+        errors += [InvalidSceneError(m) for m in overlap_problems(shapes, self.robot.r)]
         for label in ("start", "goal"):
             q = getattr(self, label)
             if q is not None:
-                q = _validate.configuration(q, label)
-                self._check_free(q, label)
-                object.__setattr__(self, label, q)
+                q = _collect(errors, _validate.configuration, q, label)
+                if q is not None:
+                    _collect(errors, _check_free, shapes, self.robot.r, q, label)
+                    object.__setattr__(self, label, q)
         queries = []
         for k, q in enumerate(tuple(self.queries)):
             if isinstance(q, dict):
-                q = _query_from_dict(q, f"queries[{k}]")
+                q = _collect(errors, _query_from_dict, q, f"queries[{k}]")
+                if q is None:
+                    continue
             if not isinstance(q, Query):
-                raise InvalidSceneError(f"queries[{k}] is not a Query: got {type(q).__name__}")
+                errors.append(InvalidSceneError(f"queries[{k}] is not a Query: got {type(q).__name__}"))
+                continue
             if q.valid:
-                self._check_free(q.start, f"query {q.name!r}: start")
-                self._check_free(q.goal, f"query {q.name!r}: goal")
+                _collect(errors, _check_free, shapes, self.robot.r, q.start, f"query {q.name!r}: start")
+                _collect(errors, _check_free, shapes, self.robot.r, q.goal, f"query {q.name!r}: goal")
             queries.append(q)
         names = [q.name for q in queries]
         if len(set(names)) != len(names):
             dup = next(n for n in names if names.count(n) > 1)
-            raise InvalidSceneError(f"queries: the name {dup!r} is used twice")
+            errors.append(InvalidSceneError(f"queries: the name {dup!r} is used twice"))
         object.__setattr__(self, "queries", tuple(queries))
+        if self.bounds is not None:
+            bounds = _collect(errors, _bounds, self.bounds, "bounds")
+            object.__setattr__(self, "bounds", bounds)
+            object.__setattr__(self, "_bounds_given", True)
+        if errors:
+            raise combine(errors)
         if self.bounds is None:
             object.__setattr__(self, "bounds", self._default_bounds())
-        else:
-            object.__setattr__(self, "bounds", _bounds(self.bounds, "bounds"))
-            object.__setattr__(self, "_bounds_given", True)
 
     # --- validation -----------------------------------------------------------------
-    def _check_disjoint(self) -> None:
-        r = self.robot.r
-        boxes = [o.bounding_box() for o in self.obstacles]
-        bad = []
-        for i in range(len(self.obstacles)):
-            for j in range(i + 1, len(self.obstacles)):
-                a, b = boxes[i], boxes[j]
-                gx = max(a[0] - b[2], b[0] - a[2], 0.0)
-                gy = max(a[1] - b[3], b[1] - a[3], 0.0)
-                if math.hypot(gx, gy) > 2 * r:            # the boxes are far enough apart
-                    continue
-                d = shape_distance(self.obstacles[i], self.obstacles[j]).distance
-                if not d > 2 * r:
-                    bad.append((i, j, d))
-        if bad:
-            i, j, d = bad[0]
-            more = f" ({len(bad) - 1} more overlapping pair{'s' if len(bad) > 2 else ''})" if len(bad) > 1 else ""
-            inside = f" (the obstacles themselves overlap by {_fmt(-d)})" if d < 0 else ""
-            raise InvalidSceneError(
-                f"grown obstacles {i} and {j} overlap: their distance {_fmt(d, 2 * r)}{inside} is not more than "
-                f"2r = {_fmt(2 * r, d)}; the method needs disjoint P_i{more}")
-
     def _check_free(self, q, label: str) -> None:
-        if not self.obstacles:
-            return
-        r = self.robot.r
-        p = np.array(q[:2], dtype=float)
-        d = np.array([float(o.signed_distance(p)) for o in self.obstacles])
-        tol = CONTACT_TOL * max(1.0, r, abs(p[0]), abs(p[1]))
-        i = int(np.argmin(d))
-        if d[i] < r - tol:
-            where = "; the centre is inside the obstacle" if d[i] < 0 else ""
-            raise InvalidSceneError(
-                f"{label} is in collision with obstacle {i} (distance {_fmt(d[i], r)} < r = {_fmt(r, d[i])}{where})")
+        _check_free(list(enumerate(self.obstacles)), self.robot.r, q, label)
 
     def _default_bounds(self) -> tuple[float, float, float, float]:
         r = self.robot.r
@@ -303,7 +390,7 @@ class Scene:
         """
         p = np.asarray(q, dtype=float)
         c = self.clearance(p)
-        scale = np.maximum(np.maximum(1.0, self.robot.r), np.max(np.abs(p[..., :2]), axis=-1))
+        scale = np.maximum(self.robot.r, np.max(np.abs(p[..., :2]), axis=-1))
         out = c >= -CONTACT_TOL * scale
         return bool(out) if np.ndim(out) == 0 else out
 
@@ -433,80 +520,176 @@ def load_scene(source, *, name: str | None = None) -> Scene:
     mwr.errors.InvalidShapeError: scene.json: obstacles[0]: unknown type 'blob'; known: ...
     """
     if isinstance(source, dict):
-        return _scene_from_dict(source, name or "scene")
+        label = name or "scene"
+        _check_depth(source, label)
+        return _scene_from_dict(source, label)
+    if isinstance(source, (bytes, bytearray)):
+        label = name or "scene JSON"
+        return _scene_from_dict(_parse(_decode(bytes(source), label), label), label)
     if isinstance(source, str) and source.lstrip().startswith("{"):
         return _scene_from_dict(_parse(source, name or "scene JSON"), name or "scene JSON")
     if isinstance(source, (str, os.PathLike)):
         label = name or str(source)
         try:
-            text = pathlib.Path(source).read_text()
+            data = pathlib.Path(source).read_bytes()
         except OSError as exc:
             raise InvalidSceneError(f"{label}: cannot read the scene file ({exc.strerror or exc})") from None
-        return _scene_from_dict(_parse(text, label), label)
+        except ValueError as exc:                       # e.g. a path with a NUL character
+            raise InvalidSceneError(f"{label}: cannot read the scene file ({exc})") from None
+        return _scene_from_dict(_parse(_decode(data, label), label), label)
     raise InvalidSceneError(
         f"load_scene needs a path, a JSON string or a dict, got {type(source).__name__}")
 
 
-def _parse(text: str, label: str):
+MAX_DEPTH = 32
+"""Deepest nesting of JSON arrays and objects accepted in a scene (a shipped scene needs 4)."""
+
+
+def _decode(data: bytes, label: str) -> str:
     try:
-        return json.loads(text)
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InvalidSceneError(f"{label}: the scene file is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                                f"{exc.start} cannot be decoded)") from None
+
+
+_STRINGS = None
+
+
+def _text_depth(text: str) -> int:
+    """The deepest nesting of [ and { in JSON text (string contents skipped), vectorised."""
+    global _STRINGS
+    import re
+
+    if _STRINGS is None:
+        _STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"')
+    bare = _STRINGS.sub('""', text)
+    codes = np.frombuffer(bare.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+    step = (codes == ord("[")).astype(np.int64) + (codes == ord("{")) - (codes == ord("]")) - (codes == ord("}"))
+    return int(np.max(np.cumsum(step), initial=0))
+
+
+def _check_depth(data, label: str) -> None:
+    """Reject a dict nested deeper than MAX_DEPTH (iteratively, so that no recursion limit is reached)."""
+    stack = [(data, 1)]
+    while stack:
+        v, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise InvalidSceneError(f"{label}: nested more than {MAX_DEPTH} levels deep (lists and objects); "
+                                    f"a scene needs only a few")
+        if isinstance(v, dict):
+            stack.extend((x, depth + 1) for x in v.values())
+        elif isinstance(v, (list, tuple)):
+            stack.extend((x, depth + 1) for x in v)
+
+
+class _BadNumber(str):
+    """A JSON integer too large for a float (|n| ≥ 2^1024), kept as its text (floats such as 1e400 read as inf)."""
+
+    def describe(self) -> str:
+        t = str(self)
+        digits = sum(c.isdigit() for c in t)
+        shown = t if len(t) <= 24 else f"{t[:10]}…{t[-6:]}"
+        return f"{shown} (a {digits}-digit integer, too large for a float)"
+
+
+def _parse_int(text: str):
+    if len(text) > 308 + (text[0] == "-"):            # |n| ≥ 1e308: no finite float (or too long for int())
+        return _BadNumber(text)
+    n = int(text)
+    try:
+        float(n)
+    except OverflowError:
+        return _BadNumber(text)
+    return n
+
+
+def _parse(text: str, label: str):
+    depth = _text_depth(text)
+    if depth > MAX_DEPTH:
+        raise InvalidSceneError(f"{label}: nested {depth} levels deep (lists and objects); at most {MAX_DEPTH} "
+                                f"are accepted")
+    try:
+        return json.loads(text, parse_int=_parse_int)
     except json.JSONDecodeError as exc:
         raise InvalidSceneError(f"{label}: not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    except RecursionError:
+        raise InvalidSceneError(f"{label}: nested too deeply for the JSON parser") from None
 
 
 def _is_number(x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool)
+    """A JSON number with a float value (bool excluded; an int too large for a float excluded).
+
+    NaN and ±inf count as numbers here; the rules of each field then reject them as not finite.
+    """
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return False
+    try:
+        float(x)
+    except OverflowError:
+        return False
+    return True
+
+
+def _show(value) -> str:
+    """A short text of a JSON value for a message."""
+    if isinstance(value, _BadNumber):
+        return value.describe()
+    if isinstance(value, int) and not isinstance(value, bool) and not _is_number(value):
+        return f"an integer of {abs(value).bit_length()} bits (too large for a float)"
+    if isinstance(value, float) and not math.isfinite(value):
+        return f"{value} (not finite)"
+    try:
+        text = json.dumps(value, allow_nan=False)
+    except (TypeError, ValueError, RecursionError):
+        text = repr(value)
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _numbers(value, label: str, n: int, error=InvalidSceneError) -> list:
     if not isinstance(value, list) or len(value) != n or not all(_is_number(v) for v in value):
         what = {2: "[x, y]", 3: "[x, y, theta]", 4: "[xmin, ymin, xmax, ymax]"}.get(n, f"{n} numbers")
-        got = json.dumps(value) if _jsonable(value) else repr(value)
-        msg = f"must be a list of {n} numbers {what}, got {got}"
+        msg = f"must be a list of {n} numbers {what}, got {_show(value)}"
+        bad = [v for v in value if not _is_number(v)] if isinstance(value, list) and len(value) == n else []
+        if bad and isinstance(bad[0], (int, float, _BadNumber)) and not isinstance(bad[0], bool):
+            msg += f": {_show(bad[0])}"
         raise error(label, msg) if issubclass(error, InvalidInputError) else error(f"{label}: {msg}")
     return value
-
-
-def _jsonable(value) -> bool:
-    try:
-        json.dumps(value)
-        return True
-    except (TypeError, ValueError):
-        return False
 
 
 def _string(d: dict, key: str, label: str) -> str:
     v = d.get(key, "")
     if not isinstance(v, str):
         raise InvalidSceneError(f"{label}: {key} must be a string, got {type(v).__name__}")
-    return v
+    return _text(v, f"{label}: {key}")
+
+
+def _unknown(d: dict, known, label: str) -> None:
+    unknown = [k for k in d if k not in known]
+    if unknown:
+        raise InvalidSceneError(f"{label}: unknown field {unknown[0]!r}; known: {', '.join(known)}")
 
 
 def _query_from_dict(d, label: str) -> Query:
     if not isinstance(d, dict):
         raise InvalidSceneError(f"{label}: a query must be an object, got {type(d).__name__}")
-    unknown = sorted(set(d) - set(_QUERY_FIELDS))
-    if unknown:
-        raise InvalidSceneError(f"{label}: unknown field {unknown[0]!r}; known: {', '.join(_QUERY_FIELDS)}")
+    _unknown(d, _QUERY_FIELDS, label)
     for key in ("name", "start", "goal"):
         if key not in d:
             raise InvalidSceneError(f"{label}: missing the field {key!r}")
     if not isinstance(d["name"], str) or not d["name"]:
-        raise InvalidSceneError(f"{label}: name must be a non-empty string, got {d['name']!r}")
+        raise InvalidSceneError(f"{label}: name must be a non-empty string, got {_show(d['name'])}")
+    name = _text(d["name"], f"{label}: name")
     start = _numbers(d["start"], f"{label}: start", 3, InvalidConfigurationError)
     goal = _numbers(d["goal"], f"{label}: goal", 3, InvalidConfigurationError)
     valid = d.get("valid", True)
     if not isinstance(valid, bool):
-        raise InvalidSceneError(f"{label}: valid must be true or false, got {valid!r}")
-    return Query(d["name"], start, goal, valid, _string(d, "description", label))
+        raise InvalidSceneError(f"{label}: valid must be true or false, got {_show(valid)}")
+    return Query(name, start, goal, valid, _string(d, "description", label))
 
 
-def _scene_from_dict(d, src: str) -> Scene:
-    if not isinstance(d, dict):
-        raise InvalidSceneError(f"{src}: a scene must be a JSON object, got {type(d).__name__}")
-    unknown = sorted(set(d) - set(_FIELDS))
-    if unknown:
-        raise InvalidSceneError(f"{src}: unknown field {unknown[0]!r}; known: {', '.join(_FIELDS)}")
+def _robot(d: dict, src: str) -> Robot:
     if "robot" not in d:
         raise InvalidSceneError(f"{src}: missing the field 'robot' (an object {{\"b\": ..., \"r\": ...}})")
     rd = d["robot"]
@@ -516,72 +699,101 @@ def _scene_from_dict(d, src: str) -> Scene:
         if key not in rd:
             raise InvalidSceneError(f"{src}: robot: missing the field {key!r}")
         if not _is_number(rd[key]):
-            raise InvalidParameterError(f"{src}: robot: {key}", f"must be a number, got {json.dumps(rd[key])}")
-    extra = sorted(set(rd) - {"b", "r"})
-    if extra:
-        raise InvalidSceneError(f"{src}: robot: unknown field {extra[0]!r}; known: b, r")
+            raise InvalidParameterError(f"{src}: robot: {key}", f"must be a number, got {_show(rd[key])}")
+    _unknown(rd, ("b", "r"), f"{src}: robot")
     try:
-        robot = Robot(rd["b"], rd["r"])
+        return Robot(rd["b"], rd["r"])
     except InvalidInputError as exc:
         raise type(exc)(f"{src}: robot: {exc.argument}", exc.rule) from None
+
+
+def _obstacle(od, label: str) -> ConvexShape:
+    if isinstance(od, dict) and isinstance(od.get("type"), str) and od["type"] in SHAPE_TYPES:
+        _check_shape_json(od, label)
+    try:
+        return from_dict(od, name=label)
+    except MwrError:
+        raise
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError) as exc:
+        kind = od.get("type") if isinstance(od, dict) else None
+        raise InvalidShapeError(label, f"{_show(kind)}: {exc!r}") from None
+
+
+def _scene_from_dict(d, src: str) -> Scene:
+    """Parse every field, collecting each rule broken; then validate what parsed (every rule again)."""
+    if not isinstance(d, dict):
+        raise InvalidSceneError(f"{src}: a scene must be a JSON object, got {type(d).__name__}")
+    errors: list[MwrError] = []
+    _collect(errors, _unknown, d, _FIELDS, src)
+    robot = _collect(errors, _robot, d, src)
     obs = d.get("obstacles", [])
+    shapes: list[tuple[int, ConvexShape]] = []
     if not isinstance(obs, list):
-        raise InvalidSceneError(f"{src}: obstacles must be a list, got {type(obs).__name__}")
-    obstacles = []
+        errors.append(InvalidSceneError(f"{src}: obstacles must be a list, got {type(obs).__name__}"))
+        obs = []
     for i, od in enumerate(obs):
-        label = f"{src}: obstacles[{i}]"
-        if isinstance(od, dict) and od.get("type") in SHAPE_TYPES:
-            _check_shape_json(od, label)
-        try:
-            obstacles.append(from_dict(od, name=label))
-        except MwrError:
-            raise
-        except (KeyError, TypeError, ValueError, AttributeError, IndexError) as exc:
-            kind = od.get("type") if isinstance(od, dict) else None
-            raise InvalidShapeError(label, f"{kind}: {exc!r}") from None
+        o = _collect(errors, _obstacle, od, f"{src}: obstacles[{i}]")
+        if o is not None:
+            shapes.append((i, o))
     bounds = d.get("bounds")
     if bounds is not None:
-        bounds = _numbers(bounds, f"{src}: bounds", 4)
+        bounds = _collect(errors, _numbers, bounds, f"{src}: bounds", 4)
     confs = {}
     for key in ("start", "goal"):
         if d.get(key) is not None:
-            confs[key] = _numbers(d[key], f"{src}: {key}", 3, InvalidConfigurationError)
+            confs[key] = _collect(errors, _numbers, d[key], f"{src}: {key}", 3, InvalidConfigurationError)
     qs = d.get("queries", [])
+    queries = []
     if not isinstance(qs, list):
-        raise InvalidSceneError(f"{src}: queries must be a list, got {type(qs).__name__}")
-    try:
-        queries = [_query_from_dict(q, f"queries[{k}]") for k, q in enumerate(qs)]
-    except InvalidInputError as exc:
-        raise type(exc)(f"{src}: {exc.argument}", exc.rule) from None
-    except InvalidSceneError as exc:
-        raise InvalidSceneError(f"{src}: {exc}") from None
-    try:
-        return Scene(robot, obstacles, bounds, confs.get("start"), confs.get("goal"),
-                     _string(d, "name", src), _string(d, "description", src), tuple(queries))
-    except InvalidInputError as exc:
-        raise type(exc)(f"{src}: {exc.argument}", exc.rule) from None
-    except InvalidSceneError as exc:
-        raise InvalidSceneError(f"{src}: {exc}") from None
+        errors.append(InvalidSceneError(f"{src}: queries must be a list, got {type(qs).__name__}"))
+        qs = []
+    for k, q in enumerate(qs):
+        try:
+            queries.append(_query_from_dict(q, f"queries[{k}]"))
+        except MwrError as exc:
+            errors.append(prefixed(exc, src))
+    texts = [_collect(errors, _string, d, key, src) for key in ("name", "description")]
+    if not errors:
+        try:
+            return Scene(robot, [o for _, o in shapes], bounds, confs.get("start"), confs.get("goal"),
+                         texts[0], texts[1], tuple(queries))
+        except MwrError as exc:
+            raise prefixed(exc, src) from None
+    if robot is not None:        # what parsed is still validated, with the file's obstacle indices
+        r = robot.r
+        errors += [InvalidSceneError(f"{src}: {m}") for m in overlap_problems(shapes, r)]
+        for key, q in confs.items():
+            if q is not None:
+                _collect(errors, _check_free, shapes, r, q, f"{src}: {key}")
+        for q in queries:
+            if q.valid:
+                _collect(errors, _check_free, shapes, r, q.start, f"{src}: query {q.name!r}: start")
+                _collect(errors, _check_free, shapes, r, q.goal, f"{src}: query {q.name!r}: goal")
+    raise combine(errors)
 
 
-def _check_shape_json(d: dict, label: str) -> None:
-    """Obstacle fields other than ``type`` hold numbers, lists of numbers or nested shapes (not strings, booleans)."""
+def _check_shape_json(d: dict, label: str, depth: int = 0) -> None:
+    """Obstacle fields other than ``type`` hold finite numbers, lists of them or nested shapes (no strings, booleans)."""
     def bad(v) -> str | None:
         if _is_number(v):
             return None
         if isinstance(v, list):
             return next((b for b in map(bad, v) if b is not None), None)
         if isinstance(v, dict) and "type" in v:
-            _check_shape_json(v, label)
+            _check_shape_json(v, label, depth + 1)
             return None
-        return json.dumps(v) if _jsonable(v) else repr(v)
+        return _show(v)
 
+    if depth > MAX_DEPTH:
+        raise InvalidShapeError(label, f"shapes nested more than {MAX_DEPTH} deep")
     for key, v in d.items():
         if key == "type":
             continue
         b = bad(v)
         if b is not None:
-            raise InvalidShapeError(label, f"{d.get('type')}: the field {key!r} must be numeric, got {b}")
+            kind = d.get("type")
+            raise InvalidShapeError(label, f"{kind if isinstance(kind, str) else _show(kind)}: the field {key!r} "
+                                           f"must be numeric, got {b}")
 
 
 def _bounds(value, label: str) -> tuple[float, float, float, float]:

@@ -399,12 +399,14 @@ def test_validate_shipped_and_invalid_scenes(capsys):
         assert cli.main(["validate", name]) == 0
         out = capsys.readouterr().out
         assert out.startswith("ok:") and f"{len(mwr.scenes.load(name).obstacles)} obstacles" in out
-    for name in mwr.scenes.invalid_names():
+    for name in mwr.scenes.invalid_names():      # one line per rule broken (issue 13): every overlapping pair
         assert cli.main(["validate", name]) == cli.EXIT_INPUT
-        line = _one_line_error(capsys.readouterr().err)
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
         with pytest.raises(mwr.MwrError) as exc:
             mwr.scenes.load(name)
-        assert " ".join(str(exc.value).split()) in line
+        assert err.strip().splitlines() == ["mwr: error: " + " ".join(p.split()) for p in exc.value.problems]
+        assert err.strip().splitlines()[0].startswith("mwr: error: " + " ".join(str(exc.value).split()).split(" (")[0])
 
 
 def test_scenes_lists_every_shipped_scene(capsys):

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, Iterable
 
 from ..errors import InvalidShapeError
 from .base import ConvexShape
@@ -28,19 +28,48 @@ def _ellipse(d):
 SHAPE_TYPES: dict[str, Callable[[dict], ConvexShape]] = {"disc": _disc, "polygon": _polygon, "ellipse": _ellipse}
 """JSON type → constructor from the dict; extended by :func:`register`."""
 
+SHAPE_FIELDS: dict[str, tuple[str, ...]] = {"disc": ("center", "radius"), "polygon": ("vertices",),
+                                            "ellipse": ("center", "axes", "angle")}
+"""JSON type → the fields its objects may hold besides ``type`` (others are errors: usually typos).
 
-def register(kind: str, builder: Callable[[dict], ConvexShape]) -> None:
-    """Make ``{"type": kind, ...}`` loadable; ``builder`` takes the dict and returns the shape."""
+A type registered without ``fields`` is not checked (its builder sees every field).
+"""
+
+
+def register(kind: str, builder: Callable[[dict], ConvexShape], fields: Iterable[str] | None = None) -> None:
+    """Make ``{"type": kind, ...}`` loadable; ``builder`` takes the dict and returns the shape.
+
+    ``fields`` lists the fields allowed besides ``type``; :func:`from_dict` then rejects
+    any other one, naming it.
+    """
     SHAPE_TYPES[kind] = builder
+    if fields is None:
+        SHAPE_FIELDS.pop(kind, None)
+    else:
+        SHAPE_FIELDS[kind] = tuple(fields)
+
+
+def _show(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def from_dict(d: dict, name: str = "obstacle") -> ConvexShape:
-    """Build a shape from its JSON form; errors name ``name`` and the missing or bad field."""
+    """Build a shape from its JSON form; errors name ``name`` and the missing, unknown or bad field."""
     if not isinstance(d, dict):
         raise InvalidShapeError(name, f"must be an object with a 'type', got {type(d).__name__}")
     kind = d.get("type")
+    if not isinstance(kind, str):
+        raise InvalidShapeError(name, f"'type' must be a string naming the shape ({', '.join(sorted(SHAPE_TYPES))}), "
+                                      f"got {_show(kind) if 'type' in d else 'no type'}")
     if kind not in SHAPE_TYPES:
-        raise InvalidShapeError(name, f"unknown type {kind!r}; known: {', '.join(sorted(SHAPE_TYPES))}")
+        raise InvalidShapeError(name, f"unknown type {_show(kind)}; known: {', '.join(sorted(SHAPE_TYPES))}")
+    allowed = SHAPE_FIELDS.get(kind)
+    if allowed is not None:
+        unknown = [k for k in d if k != "type" and k not in allowed]
+        if unknown:
+            raise InvalidShapeError(name, f"{kind}: unknown field {_show(unknown[0])}; known: "
+                                          f"{', '.join(('type',) + allowed)}")
     try:
         return SHAPE_TYPES[kind](d)
     except KeyError as exc:
@@ -88,8 +117,8 @@ def _minkowski(d):
     return MinkowskiSum(tuple(summands))
 
 
-register("superellipse", _superellipse)
-register("capsule", _capsule)
-register("rounded_box", _rounded_box)
-register("hull", _hull)
-register("minkowski", _minkowski)
+register("superellipse", _superellipse, ("center", "axes", "exponent", "angle"))
+register("capsule", _capsule, ("a", "b", "radius"))
+register("rounded_box", _rounded_box, ("center", "size", "radius", "angle"))
+register("hull", _hull, ("points",))
+register("minkowski", _minkowski, ("shapes",))

@@ -1,0 +1,212 @@
+"""Issue 13: extreme but valid input plans, bad input fails with one clear line, no warning escapes.
+
+Every case listed in the issue is a test here, with the clean outcome it must have.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import mwr
+from mwr import cli
+from mwr.errors import InvalidConfigurationError, InvalidParameterError, InvalidSceneError, InvalidShapeError, \
+    MwrError
+from mwr.scene import MAX_DEPTH, load_scene
+
+SINGLE = json.loads(mwr.scenes.path("single_disc").read_text())
+
+
+def _cli_error(argv, capsys) -> list[str]:
+    """Run the CLI, expect exit 2 and return the stderr lines (each ``mwr: error: ...``, no traceback)."""
+    assert cli.main(argv) == cli.EXIT_INPUT
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert lines and all(line.startswith("mwr: error: ") for line in lines), err
+    return lines
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    if isinstance(text, bytes):
+        p.write_bytes(text)
+    else:
+        p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    return str(p)
+
+
+# --- parsing: numbers, encodings, nesting, types -------------------------------------------------
+@pytest.mark.parametrize("digits", [401, 5000])
+def test_integers_without_a_float_value(tmp_path, capsys, digits):
+    text = json.dumps(SINGLE).replace('"b": 0.5', '"b": ' + "1" * digits)
+    with pytest.raises(InvalidParameterError, match=rf"robot: b: must be a number, got 1111111111…111111 "
+                                                    rf"\(a {digits}-digit integer, too large for a float\)"):
+        load_scene(text)
+    [line] = _cli_error(["validate", _write(tmp_path, "big.json", text)], capsys)
+    assert f"{digits}-digit integer" in line
+
+
+def test_huge_python_int_in_a_dict():
+    d = json.loads(json.dumps(SINGLE))
+    d["obstacles"][0]["radius"] = 10 ** 400
+    with pytest.raises(InvalidShapeError, match=r"obstacles\[0\]: disc: the field 'radius' must be numeric, got an "
+                                                r"integer of 1329 bits \(too large for a float\)"):
+        load_scene(d)
+
+
+def test_float_literal_too_large_is_not_finite():
+    text = json.dumps(SINGLE).replace('"goal": [4, 0, 0]', '"goal": [1e400, 0, 0]')
+    with pytest.raises(InvalidConfigurationError, match=r"goal: must be finite, entry 0 is inf"):
+        load_scene(text)
+
+
+def test_not_utf8(tmp_path, capsys):
+    data = json.dumps(SINGLE).replace("single_disc", "single\xe9").encode("latin-1")
+    with pytest.raises(InvalidSceneError, match=r"not UTF-8 text \(byte 0xe9 at offset \d+ cannot be decoded\)"):
+        load_scene(_write(tmp_path, "latin.json", data))
+    [line] = _cli_error(["validate", _write(tmp_path, "latin.json", data)], capsys)
+    assert "not UTF-8" in line
+    assert load_scene(json.dumps(SINGLE).encode("utf-8")).name == "single_disc"      # bytes are read as UTF-8
+
+
+@pytest.mark.parametrize("where", ["field", "obstacles"])
+def test_deep_nesting(tmp_path, capsys, where):
+    inner = "[" * 1000 + "]" * 1000
+    text = ('{"robot": {"b": 0.5, "r": 0.6}, "x": ' + inner + "}" if where == "field"
+            else '{"robot": {"b": 0.5, "r": 0.6}, "obstacles": [' + inner + "]}")
+    with pytest.raises(InvalidSceneError, match=rf"nested 10\d\d levels deep \(lists and objects\); at most "
+                                                rf"{MAX_DEPTH} are accepted"):
+        load_scene(text)
+    _cli_error(["validate", _write(tmp_path, "deep.json", text)], capsys)
+    deep: list = []
+    for _ in range(1000):
+        deep = [deep]
+    with pytest.raises(InvalidSceneError, match=rf"nested more than {MAX_DEPTH} levels deep"):
+        load_scene({"robot": {"b": 0.5, "r": 0.6}, "obstacles": deep})
+    shape = {"type": "disc", "center": [0, 0], "radius": 1}
+    for _ in range(1000):
+        shape = {"type": "minkowski", "shapes": [shape]}
+    with pytest.raises(InvalidSceneError, match="nested more than"):
+        load_scene({"robot": {"b": 0.5, "r": 0.6}, "obstacles": [shape]})
+
+
+def test_type_of_the_wrong_json_kind(tmp_path, capsys):
+    d = json.loads(json.dumps(SINGLE))
+    d["obstacles"][0]["type"] = ["disc"]
+    with pytest.raises(InvalidShapeError, match=r"obstacles\[0\]: 'type' must be a string naming the shape .*got "
+                                                r"\['disc'\]"):
+        load_scene(d)
+    _cli_error(["validate", _write(tmp_path, "t.json", json.dumps(d))], capsys)
+    for bad in ({}, 3, None, {"a": 1}):
+        d["obstacles"][0]["type"] = bad
+        with pytest.raises(InvalidShapeError, match="'type' must be a string"):
+            load_scene(d)
+
+
+def test_lone_surrogate_in_a_name(tmp_path, capsys):
+    d = json.loads(json.dumps(SINGLE))
+    d["name"] = "\ud800"
+    text = json.dumps(d)                        # ASCII JSON with the escape \ud800
+    with pytest.raises(InvalidSceneError, match=r"name must be valid Unicode text: it holds the lone surrogate "
+                                                r"'\\ud800' at position 0"):
+        load_scene(text)
+    [line] = _cli_error(["validate", _write(tmp_path, "s.json", text)], capsys)
+    assert "lone surrogate" in line
+    d["name"] = "ok"
+    d["queries"] = [{"name": "q\udfff", "start": [-4, 0, 0], "goal": [4, 0, 0]}]
+    with pytest.raises(InvalidSceneError, match="lone surrogate"):
+        load_scene(d)
+    d["queries"] = []
+    d["\ud800"] = 1                              # an unknown field named by a surrogate: still printable
+    lines = _cli_error(["validate", _write(tmp_path, "k.json", json.dumps(d))], capsys)
+    assert "unknown field '\\ud800'" in lines[0]
+
+
+@pytest.mark.parametrize("kind, obstacle, typo", [
+    ("ellipse", {"type": "ellipse", "center": [0, 0], "axes": [1.0, 0.5], "angel": 1.2}, "angel"),
+    ("disc", {"type": "disc", "center": [0, 0], "radius": 1.0, "radious": 2}, "radious"),
+    ("polygon", {"type": "polygon", "vertices": [[0, 0], [1, 0], [0, 1]], "angle": 0.1}, "angle"),
+    ("superellipse", {"type": "superellipse", "center": [0, 0], "axes": [1, 1], "exponent": 4, "exp": 3}, "exp"),
+    ("capsule", {"type": "capsule", "a": [0, 0], "b": [1, 0], "radius": 0.5, "c": [0, 1]}, "c"),
+    ("rounded_box", {"type": "rounded_box", "center": [0, 0], "size": [2, 1], "radius": 0.2, "angles": 0},
+     "angles"),
+    ("hull", {"type": "hull", "points": [[0, 0], [1, 0], [0, 1]], "vertices": []}, "vertices"),
+    ("minkowski", {"type": "minkowski", "shapes": [{"type": "disc", "center": [0, 0], "radius": 1}], "x": 1}, "x"),
+])
+def test_unknown_obstacle_fields_are_errors(kind, obstacle, typo):
+    d = {"robot": {"b": 0.5, "r": 0.6}, "obstacles": [obstacle]}
+    with pytest.raises(InvalidShapeError, match=rf"^scene: obstacles\[0\]: {kind}: unknown field '{typo}'; "
+                                                rf"known: type, "):
+        load_scene(d)
+
+
+def test_unknown_field_inside_a_minkowski_summand():
+    d = {"robot": {"b": 0.5, "r": 0.6},
+         "obstacles": [{"type": "minkowski", "shapes": [{"type": "ellipse", "center": [0, 0], "axes": [1, 0.5],
+                                                         "angel": 1}]}]}
+    with pytest.raises(InvalidShapeError, match=r"shapes\[0\]: ellipse: unknown field 'angel'"):
+        load_scene(d)
+
+
+# --- validation reports every rule broken --------------------------------------------------------
+def test_every_rule_broken_is_reported(tmp_path, capsys):
+    d = {"robot": {"b": 0.5, "r": 0.6},
+         "obstacles": [{"type": "disc", "center": [0, 0], "radius": 1},
+                       {"type": "disc", "center": [0.5, 0], "radius": 1},
+                       {"type": "blob"},
+                       {"type": "disc", "center": [0, 0.5], "radius": 1},
+                       {"type": "ellipse", "center": [9, 0], "axes": [1, 0.5], "angel": 1}],
+         "start": [0, 0, 0], "goal": [4, 0, "x"], "bounds": [0, 0, 1],
+         "queries": [{"name": "q", "start": [0, 0, 0], "goal": [4, 0, 0]}]}
+    with pytest.raises(MwrError) as info:
+        load_scene(d, name="bad.json")
+    problems = info.value.problems
+    expected = ["bad.json: obstacles[2]: unknown type 'blob'",
+                "bad.json: obstacles[4]: ellipse: unknown field 'angel'",
+                "bad.json: bounds: must be a list of 4 numbers",
+                "bad.json: goal: must be a list of 3 numbers",
+                "bad.json: grown obstacles 0 and 1 overlap",
+                "bad.json: grown obstacles 0 and 3 overlap",
+                "bad.json: grown obstacles 1 and 3 overlap",
+                "bad.json: start is in collision with obstacle 0",
+                "bad.json: query 'q': start is in collision with obstacle 0"]
+    assert len(problems) == len(expected), problems
+    for p, e in zip(problems, expected):
+        assert p.startswith(e), (p, e)
+    assert isinstance(info.value, InvalidShapeError)          # the first problem's class
+    assert str(info.value).endswith("(3 more overlapping pairs, 5 more problems)")
+    lines = _cli_error(["validate", _write(tmp_path, "bad.json", json.dumps(d))], capsys)
+    assert len(lines) == len(expected)
+    assert all("bad.json: " in line for line in lines)
+    # mwr plan keeps the one-line error
+    assert cli.main(["plan", _write(tmp_path, "bad.json", json.dumps(d))]) == cli.EXIT_INPUT
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_every_rule_broken_in_a_scene_built_in_python():
+    from mwr.geometry import Disc
+
+    with pytest.raises(InvalidSceneError) as info:
+        mwr.Scene(mwr.Robot(0.5, 0.6), [Disc((0, 0), 1), Disc((1, 0), 1), Disc((9, 0), 1)], start=(9, 0, 0),
+                  goal=(0.5, 0, 0))
+    assert [p.split(" (")[0] for p in info.value.problems] == [
+        "grown obstacles 0 and 1 overlap: their distance -1", "start is in collision with obstacle 2",
+        "goal is in collision with obstacle 0"]
+
+
+def test_many_overlapping_pairs_are_listed_up_to_a_cap():
+    from mwr.geometry import Disc
+    from mwr.scene import MAX_LISTED_OVERLAPS
+
+    with pytest.raises(InvalidSceneError) as info:
+        mwr.Scene(mwr.Robot(0.5, 0.6), [Disc((0, 0), 1)] * 1000)
+    problems = info.value.problems
+    assert len(problems) == MAX_LISTED_OVERLAPS + 1
+    assert problems[0].startswith("grown obstacles 0 and 1 overlap")
+    assert problems[-1] == (f"more than {MAX_LISTED_OVERLAPS} pairs of grown obstacles overlap; the check stopped "
+                            f"after listing {MAX_LISTED_OVERLAPS}")
