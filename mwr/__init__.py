@@ -30,3 +30,11 @@ __all__ = ["errors", "geometry", "MwrError", "Path", "Segment", "wrap_angle", "R
            "is_free", "path_clearance", "segment_clearance", "Plan", "build_graph", "plan", "plan_reference",
            "Chain", "ContactEvent", "Resolution", "Certificate"]
 __version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # mwr.sweep is imported on first use: it needs the optional sweep extra (dask, pandas, pyarrow)
+    if name == "sweep":
+        import importlib
+        return importlib.import_module(".sweep", __name__)
+    raise AttributeError(f"module 'mwr' has no attribute {name!r}")
