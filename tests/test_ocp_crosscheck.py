@@ -24,13 +24,17 @@ def test_crosscheck_single_disc():
     assert cc.found_cheaper is False
     assert set(cc.uniform) == {200, 400}
     assert all(u["success"] for u in cc.uniform.values())
-    assert abs(cc.uniform[400]["gap"]) <= 1e-3
-    assert cc.phase["success"] and abs(cc.phase["gap"]) <= 1e-6
+    # Tolerances from the measured errors (about 100x above them, so a real disagreement fails): the uniform OCP
+    # at N = 400 ends 1.1e-9 above the plan, the phase OCP 3e-14 from it; the jump points of the phase OCP are
+    # 3e-13 from the plan's and those of the uniform OCP 3.0e-6 (its grid: O(T/N) in the contact's position).
+    # The 1e-4 that once absorbed "an 8e-6 rad swing artefact" is gone: no artefact is left to absorb.
+    assert abs(cc.uniform[400]["gap"]) <= 1e-7
+    assert cc.phase["success"] and abs(cc.phase["gap"]) <= 1e-10
     assert all(ok for _, _, ok in cc.pmp_summary.values()), cc.table()
     assert len(cc.jump_points) == len(plan.jump_points) >= 2
     for j in cc.jump_points:                      # jump points: graph vs OCP positions
-        assert j["phase_distance"] <= 1e-4          # the plan carries a 8e-6 rad swing artefact at one end
-        assert j["uniform_distance"] <= 1e-3
+        assert j["phase_distance"] <= 1e-10
+        assert j["uniform_distance"] <= 3e-5
     text = cc.table()
     for word in ("graph cost", "uniform N=400", "phase", "PMP residuals", "jump points"):
         assert word in text

@@ -30,18 +30,21 @@ def _check_pair(q0, q1, N=200):
     problem = res.problem
     T = res.T
     line = problem.solve(interpolation_seed(rs.start, rs.junctions[-1], N, T, B))
+    # the second, independent start: where IPOPT does not converge from it there is nothing to compare, and the
+    # caller counts those (a silent ``if line.success:`` once let every straight-line check be skipped)
     if line.success:
         assert line.cost >= d - line.discretisation_bound(), \
             f"straight-line seed went below the RS distance: {line.cost:.10g} < {d:.10g}"
-    return res.cost - d
+    return res.cost - d, bool(line.success)
 
 
 def test_free_pairs_fast():
-    for q0, q1 in _pairs(5, 11):
-        _check_pair(q0, q1)
+    """All five straight-line seeds converge (measured 5 of 5): each was compared with the RS distance."""
+    checked = [_check_pair(q0, q1)[1] for q0, q1 in _pairs(5, 11)]
+    assert sum(checked) == 5, checked
 
 
 @pytest.mark.slow
 def test_free_pairs_fifty():
-    gaps = [_check_pair(q0, q1) for q0, q1 in _pairs(50, 12)]
-    assert len(gaps) == 50
+    checked = [_check_pair(q0, q1)[1] for q0, q1 in _pairs(50, 12)]
+    assert len(checked) == 50 and sum(checked) >= 40, f"only {sum(checked)} straight-line seeds converged"
