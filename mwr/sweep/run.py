@@ -76,7 +76,7 @@ def _dask(workers, scheduler, client, ompl: bool):
         return
     if scheduler is not None:
         try:
-            c = Client(scheduler, timeout="20s")
+            c = Client(scheduler)              # times out after distributed.comm.timeouts.connect
         except (OSError, TimeoutError, ValueError) as exc:
             raise SweepSpecError("scheduler", f"cannot connect to the Dask scheduler at {scheduler!r}: "
                                               f"{' '.join(str(exc).split())}") from None

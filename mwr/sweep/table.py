@@ -42,6 +42,9 @@ COLUMNS: tuple[tuple[str, str], ...] = (
 )
 """The fixed columns in order; the optional checks add theirs after them (:func:`column_type`)."""
 
+CSV_NULL = r"\N"
+"""How CSV files mark a missing value (an empty field is the empty string, e.g. the chain of a free path)."""
+
 _OPTIONAL = (("ocp_status", _S), ("ocp_N", _I), ("ocp_cost", _F), ("ocp_gap", _F), ("ocp_bound", _F),
              ("ocp_phase_cost", _F), ("ocp_phase_gap", _F), ("ocp_found_cheaper", _B), ("time_ocp", _F))
 _OMPL_PREFIX = (("ompl_status_", _S), ("ompl_verified_", _B), ("ompl_cost_", _F), ("ompl_excess_", _F),
@@ -116,7 +119,7 @@ def read_table(path, fmt: str | None = None):
     if table_format(p, fmt) == "csv":
         import pandas as pd
 
-        raw = pd.read_csv(p, dtype=str, keep_default_na=False, na_values=[""])
+        raw = pd.read_csv(p, dtype=str, keep_default_na=False, na_values=[CSV_NULL])
         rows = []
         for rec in raw.to_dict("records"):
             rows.append({k: _parse(k, v) for k, v in rec.items() if isinstance(v, str)})
@@ -129,6 +132,8 @@ def read_table(path, fmt: str | None = None):
 
 def _parse(name: str, text: str):
     t = column_type(name)
+    if t != _S and text == "":
+        return None
     if t == _F:
         return float(text)
     if t == _I:
@@ -145,7 +150,7 @@ def write_table(frame, path, fmt: str | None = None) -> None:
     p = pathlib.Path(path)
     tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
     if table_format(p, fmt) == "csv":
-        frame.to_csv(tmp, index=False, float_format=None)
+        frame.to_csv(tmp, index=False, na_rep=CSV_NULL)
     else:
         import pyarrow.parquet as pq
 
