@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 
 import mwr
 
+from .conftest import heading_error
+
 coord = st.floats(-8.0, 8.0, allow_nan=False)
 heading = st.floats(-math.pi, math.pi, allow_nan=False)
 config = st.tuples(coord, coord, heading)
@@ -78,7 +80,7 @@ def test_triangle_inequality(q0, q1, q2, b):
 @given(config, config, half_axle)
 def test_lower_bounds(q0, q1, b):
     d = mwr.free_distance(q0, q1, b)
-    dth = abs(mwr.wrap_angle(q1[2] - q0[2]))
+    dth = float(heading_error(q1[2], q0[2]))         # the independent wrap of conftest, not mwr.wrap_angle
     assert d >= math.hypot(q1[0] - q0[0], q1[1] - q0[1]) - TOL
     assert d >= b * dth - TOL
 
@@ -90,7 +92,7 @@ def test_shortest_path_cost_is_the_distance(q0, q1, b):
     assert math.isclose(p.cost, mwr.free_distance(q0, q1, b), rel_tol=1e-12, abs_tol=1e-15)
     e = np.array(p.end)
     assert np.abs(e[:2] - np.array(q1[:2])).max() <= TOL
-    assert abs(mwr.wrap_angle(e[2] - q1[2])) <= TOL
+    assert heading_error(e[2], q1[2]) <= TOL
 
 
 @settings(max_examples=200, deadline=None)

@@ -136,3 +136,27 @@ def test_headings_stay_continuous():
     th = p.sample(200)[:, 2]
     assert np.all(np.diff(th) > 0) and th[-1] == pytest.approx(12.0)
     assert heading_error(p.end[2], 12.0) < 1e-12 and -math.pi < p.end[2] <= math.pi
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-1e6, 1e6, allow_nan=False))
+def test_wrap_angle_is_the_representative_in_minus_pi_to_pi(t):
+    """mwr.wrap_angle (direct test, issue 17): the result lies in (−π, π] and differs from t by a multiple of 2π
+    (the multiple found here by rounding, independently of mwr's modulo)."""
+    from mwr import wrap_angle
+    w = wrap_angle(t)
+    assert isinstance(w, float)
+    assert -math.pi < w <= math.pi
+    k = round((t - w) / (2 * math.pi))
+    assert abs(t - w - 2 * math.pi * k) <= 4e-16 * (abs(t) + 1) * 8
+    assert heading_error(w, t) <= 1e-15 * (abs(t) + 1) * 8
+
+
+def test_wrap_angle_edges_and_arrays():
+    from mwr import wrap_angle
+    assert wrap_angle(math.pi) == math.pi and wrap_angle(-math.pi) == math.pi     # (−π, π]: −π maps to π
+    assert wrap_angle(0.0) == 0.0 and wrap_angle(3 * math.pi) == pytest.approx(math.pi, abs=1e-15)
+    t = np.array([[-7.0, 0.5], [4.0, 2 * math.pi]])
+    w = wrap_angle(t)
+    assert isinstance(w, np.ndarray) and w.shape == t.shape
+    np.testing.assert_allclose(w, [[-7.0 + 2 * math.pi, 0.5], [4.0 - 2 * math.pi, 0.0]], atol=1e-15)
