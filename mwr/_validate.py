@@ -32,6 +32,35 @@ def configurations(value, name: str) -> np.ndarray:
 _PLAIN = (float, int, np.float64)
 
 
+def heading(theta: float) -> float:
+    """θ reduced to [−π, π]: θ itself there, otherwise atan2(sin θ, cos θ).
+
+    The second form is the angle that cos θ and sin θ of the given float describe (their
+    argument reduction is exact, also for θ = 1e15), so a wrapped heading means the same
+    pose as the raw one; θ mod 2π with the float 2π would differ from it by about
+    |θ|·2.4e-16 (4e-8 rad at θ = 1e9).
+    """
+    theta = float(theta)
+    if -math.pi <= theta <= math.pi:
+        return theta
+    return math.atan2(math.sin(theta), math.cos(theta))
+
+
+def headings(theta) -> np.ndarray:
+    """:func:`heading` elementwise (vectorised)."""
+    t = np.asarray(theta, dtype=float)
+    big = np.abs(t) > math.pi
+    if not np.any(big):
+        return t
+    return np.where(big, np.arctan2(np.sin(t), np.cos(t)), t)
+
+
+def wrapped_configuration(value, name: str) -> tuple[float, float, float]:
+    """:func:`configuration` with the heading reduced by :func:`heading` (the pose is the same)."""
+    x, y, th = configuration(value, name)
+    return x, y, heading(th)
+
+
 def configuration(value, name: str) -> tuple[float, float, float]:
     """One configuration as a tuple of three finite floats."""
     if type(value) is tuple and len(value) == 3 and all(type(v) in _PLAIN for v in value):

@@ -76,7 +76,7 @@ def _chain_search(text: str):
 
 
 def _triple(text: str) -> tuple[float, float, float]:
-    """Parse ``"x,y,theta"`` into three finite floats (argparse type)."""
+    """Parse ``"x,y,theta"`` into three finite floats, theta wrapped to [−π, π] (argparse type)."""
     parts = [p.strip() for p in text.split(",")]
     if len(parts) != 3:
         raise argparse.ArgumentTypeError(
@@ -90,7 +90,9 @@ def _triple(text: str) -> tuple[float, float, float]:
         if not math.isfinite(v):
             raise argparse.ArgumentTypeError(f"{name} in {text!r} must be finite, got {p!r}")
         values.append(v)
-    return values[0], values[1], values[2]
+    from ._validate import heading
+
+    return values[0], values[1], heading(values[2])        # wrapped to [-pi, pi]: the same pose
 
 
 def _fmt_q(q) -> str:

@@ -62,7 +62,7 @@ from .boundary_motion import BoundarySegment
 from .certificate import Certificate
 from .chain import segments_free
 from .chain_search import Resolution
-from .collision import FREE_TOL, batch_clearance
+from .collision import batch_clearance
 from .completion import complete
 from .errors import MwrError
 from .extremal import Extremal, extremal
@@ -250,7 +250,10 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     scene : mwr.Scene
         Robot and obstacles (validated: r > b, grown obstacles disjoint).
     start, goal : (x, y, θ), optional
-        Default: the scene's own start and goal.
+        Default: the scene's own start and goal. Headings are wrapped to [−π, π] on input
+        (the same pose; ``Plan.path`` starts with the wrapped heading and ends at the goal's,
+        to rounding). A start or goal is free when ``scene.is_free`` says so: the
+        tolerance of scene validation, ``mwr.scene.CONTACT_TOL``, relative.
     verify : bool
         Re-check the answer (collision, endpoint, cost) before returning it (default True).
     resolution : mwr.chain_search.Resolution or None
@@ -278,11 +281,11 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     t_start = time.perf_counter()
     if not isinstance(scene, Scene):
         raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
-    q0 = _validate.configuration(scene.start if start is None else start, "start")
-    q1 = _validate.configuration(scene.goal if goal is None else goal, "goal")
+    q0 = _validate.wrapped_configuration(scene.start if start is None else start, "start")
+    q1 = _validate.wrapped_configuration(scene.goal if goal is None else goal, "goal")
     for name, q in (("start", q0), ("goal", q1)):
-        m = float(scene.clearance(np.array(q[:2])))
-        if m < -FREE_TOL:
+        if not scene.is_free(q):          # the scene's one rule for a touching start or goal (mwr.scene.CONTACT_TOL)
+            m = float(scene.clearance(np.array(q[:2])))
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
     key = _plan_key(scene, q0, q1, verify, resolution, slack, max_expansions) if cache else None
@@ -635,11 +638,20 @@ def _to_goal(scene: Scene, q0, q1):
 
 
 def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:
+    """The graph path as one Path from q0; consecutive edges must meet within the junction tolerance.
+
+    The tolerance is ``_JUNCTION_TOL``·(1 + |e|) at the junction e plus 1e-12 times the
+    piece's cost: an edge run backwards starts where its forward integration ended, off
+    by rounding that grows with its length (a goal 1e4 away: ~8e-9). The path is then
+    re-integrated from q0, and :func:`_verify` checks its end and its collisions.
+    """
     path = Path(q0, (), b)
     for a, z in zip(nodes, nodes[1:]):
         data = graph.edges[a, z]
         piece = data["path"] if data["tail"] == a else data["path"].reversed()
-        path = path.concatenate(piece, tol=_JUNCTION_TOL)
+        e = path.end
+        tol = _JUNCTION_TOL + 1e-12 * piece.cost / (1.0 + max(abs(e[0]), abs(e[1])))
+        path = path.concatenate(piece, tol=tol)
     return path
 
 

@@ -345,16 +345,28 @@ def _single_query(q0, q1, b):
         return None
     c, s = math.cos(t0), math.sin(t0)
     dx, dy = x1 - x0, y1 - y0
-    return (c * dx + s * dy) / b, (-s * dx + c * dy) / b, t1 - t0, b
+    x, y = (c * dx + s * dy) / b, (-s * dx + c * dy) / b
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return None                        # too far apart in units of b: the full path raises
+    return x, y, _validate.heading(t1) - _validate.heading(t0), b
 
 
 def _one_pair(q0, q1, b):
-    """Validated single pair: (q0 tuple, local x, y, φ, b)."""
-    q0 = _validate.configuration(q0, "q0")
-    q1 = _validate.configuration(q1, "q1")
+    """Validated single pair: (q0 tuple with its heading wrapped to [−π, π], local x, y, φ, b)."""
+    q0 = _validate.wrapped_configuration(q0, "q0")
+    q1 = _validate.wrapped_configuration(q1, "q1")
     b = _validate.positive(b, "b (half axle length)")
-    x, y, phi, b = _single_query(q0, q1, b)
+    single = _single_query(q0, q1, b)
+    if single is None:
+        _too_far()
+    x, y, phi, b = single
     return q0, x, y, phi, b
+
+
+def _too_far():
+    from .errors import InvalidConfigurationError
+    raise InvalidConfigurationError("q0, q1", "are too far apart: |q1 − q0|/b, the distance in units of the half "
+                                              "axle, exceeds the float range")
 
 
 def _check(q0, q1, b):
@@ -401,7 +413,12 @@ def free_distance(q0, q1, b):
     if single is not None:
         return single[3] * _scalar_length(*single[:3])[0]
     a0, a1, bb = _check(q0, q1, b)
-    x, y, phi = to_local(a0, a1, bb)
+    a0, a1 = a0.copy(), a1.copy()
+    a0[..., 2], a1[..., 2] = _validate.headings(a0[..., 2]), _validate.headings(a1[..., 2])
+    with np.errstate(over="ignore", invalid="ignore"):
+        x, y, phi = to_local(a0, a1, bb)
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        _too_far()
     x, y, phi = (np.ascontiguousarray(v, dtype=float).ravel()
                  for v in np.broadcast_arrays(np.atleast_1d(x), np.atleast_1d(y), np.atleast_1d(phi)))
     return np.asarray(bb) * _batch_length(x, y, phi)
@@ -430,7 +447,8 @@ def shortest_free_path(q0, q1, b: float) -> Path:
 
     The shortest RS word at turning radius ``b``, as swings and straights; zero-length
     segments are dropped. Its ``cost`` equals :func:`free_distance` and its ``end``
-    equals ``q1`` (heading modulo 2π) to rounding.
+    equals ``q1`` (heading modulo 2π) to rounding. Headings are wrapped to [−π, π] on
+    input (``mwr._validate.heading``), so the path starts at ``q0`` with that heading.
     """
     q0, x, y, phi, b = _one_pair(q0, q1, b)
     _, i = _scalar_length(x, y, phi)

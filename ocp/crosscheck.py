@@ -76,25 +76,45 @@ class CrossCheck:
         return "\n".join(L)
 
 
+def _resolutions(N) -> tuple[int, ...]:
+    """``N`` as a non-empty tuple of distinct grid sizes, each an integer ≥ 2 (a single integer is one size)."""
+    if isinstance(N, (int, np.integer)) and not isinstance(N, bool):
+        N = (N,)
+    if isinstance(N, (str, bytes)) or not hasattr(N, "__iter__"):
+        raise _v.OcpInputError("N", f"must be an integer ≥ 2 or a sequence of them (grid sizes), got {N!r}")
+    sizes = tuple(_v.check_N(n, "N") for n in N)
+    if not sizes:
+        raise _v.OcpInputError("N", "must hold at least one grid size, got an empty sequence")
+    return tuple(sorted(set(sizes)))
+
+
 def crosscheck(plan, scene, *, N=(200, 400), time_factor: float = 1.25, ipopt_options=None, phase: bool = True,
                pmp: bool = True) -> CrossCheck:
     """Cross-check ``plan`` (an :class:`mwr.Plan` for ``scene``) against the OCPs (module docstring).
 
+    ``N`` is one grid size or a sequence of them (integers ≥ 2; the finest gets the PMP
+    report).
+
     Raises
     ------
     OcpInputError
-        If ``plan`` has no path, or its path is not collision-free / not for this scene.
+        If ``plan`` has no path or an empty one (start equals goal), its path is not
+        collision-free / not for this scene, or ``N`` is not grid sizes.
     """
     scene = _v.check_scene(scene)
     path = getattr(plan, "path", None)
     if path is None:
         raise _v.OcpInputError("plan", f"has no path (status {getattr(plan, 'status', '?')!r})")
     _v.check_path(path, scene, "plan.path")
+    if not path.duration > 0:
+        raise _v.OcpInputError("plan", "has an empty path (its start equals its goal, cost 0): there is no motion "
+                                       "for an OCP to cross-check")
+    N = _resolutions(N)
     _v.check_free(path, scene, "plan.path")
     cost = float(plan.cost)
     out = CrossCheck(cost, plan.word, graph_time=getattr(plan, "timings", {}).get("total"))
     finest = None
-    for n in sorted(N):
+    for n in N:
         res = solve_uniform(scene, path, N=n, time_factor=time_factor, ipopt_options=ipopt_options, check_free=False)
         out.uniform[n] = {"cost": res.cost, "gap": (res.cost - cost) / cost, "bound": discretisation_bound(res, scene),
                           "status": res.status, "success": res.success, "solve_time": res.solve_time,

@@ -271,7 +271,9 @@ class UniformOCP:
         near_h = mh < self.margin
         near = near_n[:, :-1] | near_n[:, 1:] | near_h        # per interval
         kernel = np.ones(2 * self.window + 1)
-        grow = np.array([np.convolve(row.astype(float), kernel, mode="same") > 0 for row in near]).reshape(near.shape)
+        w = self.window                       # "full" then the centred slice: also right when N < len(kernel)
+        grow = np.array([np.convolve(row.astype(float), kernel, mode="full")[w:w + row.size] > 0
+                         for row in near]).reshape(near.shape)
         mask_half = grow.copy()
         mask_node = np.zeros(mn.shape, dtype=bool)
         mask_node[:, :-1] |= grow

@@ -210,3 +210,155 @@ def test_many_overlapping_pairs_are_listed_up_to_a_cap():
     assert problems[0].startswith("grown obstacles 0 and 1 overlap")
     assert problems[-1] == (f"more than {MAX_LISTED_OVERLAPS} pairs of grown obstacles overlap; the check stopped "
                             f"after listing {MAX_LISTED_OVERLAPS}")
+
+
+# --- the one tolerance for a touching start or goal ---------------------------------------------
+def test_start_just_inside_the_grown_obstacle_is_rejected_by_validation_and_the_planner(capsys):
+    scene = mwr.scenes.load("single_disc")
+    inside = (-1.6 + 1e-9, 0.0, 0.0)              # 1e-9 inside ∂P (radius 1.6)
+    with pytest.raises(InvalidSceneError, match=r"^start is in collision with obstacle 0"):
+        scene.with_start_goal(inside, scene.goal)
+    result = mwr.plan(scene, inside, scene.goal)
+    assert result.status == "infeasible" and "start" in result.reason
+    assert cli.main(["plan", "single_disc", "--start=-1.599999999,0,0"]) == cli.EXIT_INFEASIBLE
+    assert capsys.readouterr().err.startswith("mwr: infeasible: start is in collision with obstacle 0")
+    # on ∂P to rounding (well inside the stated allowance CONTACT_TOL·max(r, |x|, |y|)): free for both
+    on = (-1.6 + 1e-14, 0.0, 0.0)
+    assert scene.is_free(on)
+    scene.with_start_goal(on, scene.goal)
+    assert mwr.plan(scene, on, scene.goal).status == "optimal"
+
+
+def test_the_allowance_scales_with_the_scene():
+    scene = mwr.scenes.load("single_disc")
+    for s in (1e-6, 1e6):
+        big = scene.scaled(s)
+        R = 1.6 * s
+        assert big.is_free((-R * (1 - 1e-14), 0.0, 0.0))
+        assert not big.is_free((-R * (1 - 1e-10), 0.0, 0.0))
+
+
+# --- extreme headings and far goals --------------------------------------------------------------
+def _ends_at(path, goal, rel=1e-9):
+    e = path.end
+    scale = 1.0 + max(abs(goal[0]), abs(goal[1]))
+    assert abs(e[0] - goal[0]) <= rel * scale and abs(e[1] - goal[1]) <= rel * scale
+    # heading modulo 2π, as the pose that cos/sin of the given float describe
+    assert abs(math.remainder(e[2] - mwr._validate.heading(goal[2]), 2 * math.pi)) <= 1e-9
+
+
+@pytest.mark.parametrize("start_heading, goal_heading", [(1e9, 0.0), (0.0, -1e9), (-1e9, 1e9), (1e15, 0.0)])
+def test_extreme_headings_plan(start_heading, goal_heading):
+    scene = mwr.scenes.load("single_disc")
+    start, goal = (-4.0, 0.0, start_heading), (4.0, 0.0, goal_heading)
+    result = mwr.plan(scene, start, goal)
+    assert result.status == "optimal"
+    _ends_at(result.path, goal)
+    wrapped = mwr.plan(scene, (-4.0, 0.0, mwr._validate.heading(start_heading)),
+                       (4.0, 0.0, mwr._validate.heading(goal_heading)))
+    assert result.cost == pytest.approx(wrapped.cost, rel=1e-12)
+
+
+def test_extreme_headings_in_the_cli(capsys):
+    assert cli.main(["plan", "single_disc", "--start=-4,0,1e9", "--json", "-"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["start"][2] == pytest.approx(mwr._validate.heading(1e9), abs=1e-15)
+
+
+@pytest.mark.parametrize("heading", [1e300, 1e15, -7.0])
+def test_free_path_with_a_huge_heading_ends_at_the_goal(heading):
+    for q0, q1 in (((0, 0, heading), (3, 1, 0)), ((0, 0, 0), (3, 1, heading)), ((0, 0, heading), (3, 1, heading))):
+        path = mwr.shortest_free_path(q0, q1, 0.5)
+        _ends_at(path, q1, rel=1e-12)
+        assert path.cost == pytest.approx(mwr.free_distance(q0, q1, 0.5), rel=1e-12)
+        assert mwr.free_distance(np.array([q0]), np.array([q1]), 0.5)[0] == pytest.approx(path.cost, rel=1e-12)
+
+
+def test_free_distance_out_of_float_range_is_an_error():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(InvalidConfigurationError, match=r"q0, q1: are too far apart"):
+            mwr.free_distance((0, 0, 0), (1e308, 1e308, 0), 0.5)
+        with pytest.raises(InvalidConfigurationError, match=r"too far apart"):
+            mwr.free_distance(np.zeros((2, 3)), np.array([[1e308, 1e308, 0], [1, 0, 0]]), 0.5)
+        with pytest.raises(InvalidConfigurationError, match=r"too far apart"):
+            mwr.shortest_free_path((-1e308, 0, 0), (1e308, 0, 0), 0.5)
+        assert mwr.free_distance((0, 0, 0), (1e300, 0, 0), 0.5) == pytest.approx(1e300, rel=1e-12)
+
+
+@pytest.mark.parametrize("x", [1e4, 1e5, 1e6])
+def test_far_goals_plan(x):
+    scene = mwr.scenes.load("single_disc")
+    goal = (x, 5.0, 0.0)
+    result = mwr.plan(scene, scene.start, goal)
+    assert result.status == "optimal"
+    _ends_at(result.path, goal)
+    # past the disc the straight is the only sensible tail: the cost is the near part plus the distance
+    assert result.cost >= mwr.free_distance(scene.start, goal, 0.5)
+
+
+# --- no warning escapes --------------------------------------------------------------------------
+def test_flat_ellipse_plans_without_warnings():
+    from mwr.geometry import Ellipse
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scene = mwr.Scene(mwr.Robot(0.5, 0.6), [Ellipse((0, 0), (1e-12, 0.5))], start=(-4, 0, 0), goal=(4, 0, 0))
+        e = scene.obstacles[0]
+        th = np.linspace(-4, 4, 1001)
+        d1, d2 = e.support_derivatives(th)
+        assert np.all(np.isfinite(d1)) and np.all(np.isfinite(d2))
+        assert np.allclose(d1, e.support_d(th)) and np.allclose(d2, e.support_dd(th))
+        assert np.all(e.support(th) >= 0)
+        result = mwr.plan(scene)
+    assert result.status == "optimal"
+    _ends_at(result.path, scene.goal)
+
+
+def test_ellipse_angle_is_wrapped_without_changing_the_shape():
+    from mwr.geometry import Ellipse
+
+    for angle in (0.3, -3.0, math.pi):
+        assert Ellipse((0, 0), (2, 1), angle).angle == angle          # unchanged on [−π, π]
+    big = Ellipse((1, 2), (2, 1), 1e15)
+    assert -math.pi <= big.angle <= math.pi
+    th = np.linspace(-3, 3, 7)
+    assert np.allclose(big.support(th), Ellipse((1, 2), (2, 1), math.remainder(1e15, 2 * math.pi)).support(th))
+
+
+# --- ocp.crosscheck arguments ---------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def disc_plan():
+    scene = mwr.scenes.load("single_disc")
+    return scene, mwr.plan(scene)
+
+
+def test_crosscheck_bad_N(disc_plan):
+    ocp = pytest.importorskip("ocp")
+    from ocp.errors import OcpInputError
+
+    scene, result = disc_plan
+    for bad, rule in (((), "at least one grid size"), ((200, "x"), "integer ≥ 2, got 'x'"), ("400", "sequence"),
+                      ((1,), "integer ≥ 2, got 1"), (2.5, "sequence")):
+        with pytest.raises(OcpInputError, match=rf"^N: .*{rule}"):
+            ocp.crosscheck(result, scene, N=bad, phase=False, pmp=False)
+
+
+def test_crosscheck_small_grids_run(disc_plan):
+    ocp = pytest.importorskip("ocp")
+    scene, result = disc_plan
+    report = ocp.crosscheck(result, scene, N=(3,), phase=False, pmp=False)      # was a reshape ValueError
+    assert set(report.uniform) == {3}
+    assert math.isfinite(report.uniform[3]["cost"])
+    assert set(ocp.crosscheck(result, scene, N=4, phase=False, pmp=False).uniform) == {4}
+
+
+def test_crosscheck_start_equals_goal(disc_plan):
+    ocp = pytest.importorskip("ocp")
+    from ocp.errors import OcpInputError
+
+    scene, _ = disc_plan
+    still = mwr.plan(scene, scene.start, scene.start)
+    assert still.status == "optimal" and still.cost == 0.0
+    with pytest.raises(OcpInputError, match=r"^plan: has an empty path \(its start equals its goal"):
+        ocp.crosscheck(still, scene)

@@ -44,29 +44,34 @@ class Ellipse(ConvexShape):
         a, b = _validate.point(self.axes, "ellipse axes")
         object.__setattr__(self, "axes", (_validate.positive(a, "ellipse semi-axis a"),
                                           _validate.positive(b, "ellipse semi-axis b")))
-        object.__setattr__(self, "angle", _validate.finite(self.angle, "ellipse angle"))
+        angle = _validate.finite(self.angle, "ellipse angle")
+        object.__setattr__(self, "angle", math.remainder(angle, 2 * math.pi))    # unchanged on [−π, π]
 
     def _q(self, theta):
+        """(t, √q) with t = θ − φ and √q = √(a² cos² t + b² sin² t) = hypot(a cos t, b sin t) ≥ min(a, b) > 0.
+
+        The hypot form has no cancellation (q computed as ½(a²+b²) + ½(a²−b²) cos 2t can
+        round to 0 for a very flat ellipse) and no underflow of a² for tiny axes.
+        """
         a, b = self.axes
         t = np.asarray(theta, dtype=float) - self.angle
-        return t, a * a * np.cos(t) ** 2 + b * b * np.sin(t) ** 2
+        return t, np.hypot(a * np.cos(t), b * np.sin(t))
 
     def support(self, theta):
-        _, q = self._q(theta)
-        return unit(theta) @ np.asarray(self.center) + np.sqrt(q)
+        _, hq = self._q(theta)
+        return unit(theta) @ np.asarray(self.center) + hq
 
     def support_d(self, theta):
         a, b = self.axes
-        t, q = self._q(theta)
-        return unit_perp(theta) @ np.asarray(self.center) + 0.5 * (b * b - a * a) * np.sin(2 * t) / np.sqrt(q)
+        t, hq = self._q(theta)
+        return unit_perp(theta) @ np.asarray(self.center) + 0.5 * ((b - a) * (b + a)) * np.sin(2 * t) / hq
 
     def support_dd(self, theta):
         a, b = self.axes
-        t, q = self._q(theta)
-        hq = np.sqrt(q)
-        dq = (b * b - a * a) * np.sin(2 * t)
-        ddq = 2 * (b * b - a * a) * np.cos(2 * t)
-        return -(unit(theta) @ np.asarray(self.center)) + ddq / (2 * hq) - dq * dq / (4 * hq ** 3)
+        t, hq = self._q(theta)
+        k = (b - a) * (b + a)
+        half = 0.5 * k * np.sin(2 * t) / hq                 # q'/(2√q), so q'²/(4 q^{3/2}) = half²/√q
+        return -(unit(theta) @ np.asarray(self.center)) + k * np.cos(2 * t) / hq - half * half / hq
 
     def support_derivatives(self, theta):
         """(h', h'') in one pass (the hot path of the collision evaluator's Newton iteration)."""
@@ -74,13 +79,13 @@ class Ellipse(ConvexShape):
         th = np.asarray(theta, dtype=float)
         t = th - self.angle
         c2, s2 = np.cos(2 * t), np.sin(2 * t)
-        q = 0.5 * (a * a + b * b) + 0.5 * (a * a - b * b) * c2          # a² cos² t + b² sin² t
-        hq = np.sqrt(q)
-        k = b * b - a * a
+        hq = np.hypot(a * np.cos(t), b * np.sin(t))                     # √(a² cos² t + b² sin² t), see _q
+        k = (b - a) * (b + a)
         cx, cy = self.center
         ct, st = np.cos(th), np.sin(th)
-        d1 = -st * cx + ct * cy + 0.5 * k * s2 / hq
-        d2 = -(ct * cx + st * cy) + k * c2 / hq - (k * s2) ** 2 / (4 * hq ** 3)
+        half = 0.5 * k * s2 / hq
+        d1 = -st * cx + ct * cy + half
+        d2 = -(ct * cx + st * cy) + k * c2 / hq - half * half / hq
         return d1, d2
 
     def nearest_normal(self, points) -> np.ndarray:
