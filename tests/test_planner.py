@@ -13,15 +13,17 @@ from mwr.collision import path_clearance
 from mwr.planner import plan
 from mwr.reference import plan_reference
 
+from . import oracles
 from .conftest import heading_error
 
 SHIPPED = [n for n in scenes.names()]
 
 
 def dense_clearance(path, scene, n=4000):
-    """Independent dense check: min over samples of min_i sd − r, sd from each shape's own function."""
+    """Independent dense check: min over samples of min_i sd − r, sd from tests/oracles.py (each shape's closed
+    form or shapely, never mwr's own signed distances, which the planner's exact check also relies on)."""
     q = path.sample(n)
-    return float(np.min(scene.clearance(q[:, :2])))
+    return float(np.min(oracles.clearance(scene, q[:, :2])))
 
 
 @pytest.fixture(scope="module")
