@@ -17,7 +17,7 @@ def configurations(value, name: str) -> np.ndarray:
     """
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidConfigurationError(name, f"must be numeric (x, y, theta) data, got {value!r}") from exc
     if arr.ndim not in (1, 2) or arr.shape[-1] != 3:
         raise InvalidConfigurationError(
@@ -30,6 +30,19 @@ def configurations(value, name: str) -> np.ndarray:
 
 
 _PLAIN = (float, int, np.float64)
+
+MAX_MAGNITUDE = 1e100
+"""Largest magnitude of a length or coordinate in a scene (squares and products stay finite)."""
+MIN_MAGNITUDE = 1e-100
+"""Smallest non-zero magnitude of a length or coordinate in a scene (squares stay normal floats)."""
+
+
+def magnitude_rule(v: float) -> str | None:
+    """None if v is 0 or MIN_MAGNITUDE ≤ |v| ≤ MAX_MAGNITUDE (or not finite: other rules name that), else the rule."""
+    a = abs(v)
+    if a == 0 or not math.isfinite(a) or MIN_MAGNITUDE <= a <= MAX_MAGNITUDE:
+        return None
+    return f"must be 0 or of magnitude between {MIN_MAGNITUDE:g} and {MAX_MAGNITUDE:g}, got {v:g}"
 
 
 def heading(theta: float) -> float:
@@ -64,7 +77,10 @@ def wrapped_configuration(value, name: str) -> tuple[float, float, float]:
 def configuration(value, name: str) -> tuple[float, float, float]:
     """One configuration as a tuple of three finite floats."""
     if type(value) is tuple and len(value) == 3 and all(type(v) in _PLAIN for v in value):
-        x, y, th = float(value[0]), float(value[1]), float(value[2])
+        try:
+            x, y, th = float(value[0]), float(value[1]), float(value[2])
+        except OverflowError:
+            x = y = th = math.nan                    # an int without a float value: the full check names it
         if math.isfinite(x) and math.isfinite(y) and math.isfinite(th):      # the common case, without numpy
             return x, y, th
     arr = configurations(value, name)
@@ -75,11 +91,12 @@ def configuration(value, name: str) -> tuple[float, float, float]:
 
 def positive(value, name: str, *, allow_array: bool = False):
     """A finite, strictly positive float (or array of them when ``allow_array``)."""
-    if type(value) in _PLAIN and math.isfinite(value) and value > 0:
+    if type(value) in _PLAIN and not (type(value) is int and abs(value) > 2 ** 1000) and math.isfinite(value) \
+            and value > 0:
         return float(value)
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidParameterError(name, f"must be a positive number, got {value!r}") from exc
     if arr.ndim > (1 if allow_array else 0):
         raise InvalidParameterError(name, f"must be a scalar{' or 1-d array' if allow_array else ''}, "
@@ -94,7 +111,7 @@ def finite(value, name: str) -> float:
     """A finite float."""
     try:
         v = float(value)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidParameterError(name, f"must be a finite number, got {value!r}") from exc
     if not np.isfinite(v):
         raise InvalidParameterError(name, f"must be finite, got {v}")
@@ -105,7 +122,7 @@ def point(value, name: str) -> tuple[float, float]:
     """A finite 2-d point as a tuple."""
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidParameterError(name, f"must be a point (x, y), got {value!r}") from exc
     if arr.shape != (2,):
         raise InvalidParameterError(name, f"must be a point (x, y) of shape (2,), got shape {arr.shape}")

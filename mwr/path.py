@@ -195,6 +195,8 @@ class Path:
     @classmethod
     def from_word(cls, word: str, start, b: float) -> "Path":
         """Parse a word such as ``"L+0.52 R-0.52 S-1.30"`` (amounts in radians or lengths)."""
+        if not isinstance(word, str):
+            raise InvalidInputError("word", f"must be a string such as 'L+0.52 S-1.3', got {type(word).__name__}")
         segs = []
         for tok in word.split():
             m = _WORD_TOKEN.match(tok)

@@ -91,6 +91,14 @@ def _fmt(x: float, other: float | None = None) -> str:
     return repr(float(x))
 
 
+def _points(value) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidConfigurationError("points", f"must be numeric points (..., 2) or configurations (..., 3), "
+                                                  f"got {_show(value)}") from None
+
+
 def _free_tol(r: float, p) -> float:
     """The rounding allowance of "free" at the point p: CONTACT_TOL·max(r, |x|, |y|) (scale-invariant)."""
     return CONTACT_TOL * max(r, abs(float(p[0])), abs(float(p[1])))
@@ -122,6 +130,10 @@ def _check_free(shapes, r: float, q, label: str) -> None:
 
     ``shapes`` are (index, shape) pairs; the message names the nearest offending index.
     """
+    for k in (0, 1):
+        rule = _validate.magnitude_rule(float(q[k]))
+        if rule is not None:
+            raise InvalidConfigurationError(label, f"entry {k} {rule}")
     if not shapes:
         return
     p = np.array(q[:2], dtype=float)
@@ -131,6 +143,28 @@ def _check_free(shapes, r: float, q, label: str) -> None:
         where = "; the centre is inside the obstacle" if d[k] < 0 else ""
         raise InvalidSceneError(f"{label} is in collision with obstacle {shapes[k][0]} "
                                 f"(distance {_fmt(d[k], r)} < r = {_fmt(r, d[k])}{where})")
+
+
+def _magnitude_problems(robot: Robot, shapes) -> list[str]:
+    """b, r and the obstacles' bounding boxes within the magnitudes of ``mwr._validate.MAX_MAGNITUDE``."""
+    out = []
+    for key in ("b", "r"):
+        rule = _validate.magnitude_rule(getattr(robot, key))
+        if rule is not None:
+            out.append(f"robot {key}: {rule}")
+    for i, o in shapes:
+        try:
+            with np.errstate(all="ignore"):
+                box = [float(v) for v in o.bounding_box()]
+        except (ArithmeticError, ValueError) as exc:
+            out.append(f"obstacle {i}: its bounding box cannot be computed ({exc})")
+            continue
+        if not all(math.isfinite(v) and abs(v) <= _validate.MAX_MAGNITUDE for v in box):
+            out.append(f"obstacle {i}: its bounding box {tuple(box)} is not within ±{_validate.MAX_MAGNITUDE:g}")
+        elif max(box[2] - box[0], box[3] - box[1]) < _validate.MIN_MAGNITUDE:
+            out.append(f"obstacle {i}: its size {max(box[2] - box[0], box[3] - box[1]):g} is below "
+                       f"{_validate.MIN_MAGNITUDE:g}")
+    return out
 
 
 MAX_LISTED_OVERLAPS = 20
@@ -293,6 +327,10 @@ class Scene:
         for label in ("name", "description"):
             _collect(errors, _text, getattr(self, label), label)
         shapes = [(i, o) for i, o in enumerate(obstacles) if isinstance(o, ConvexShape)]
+        magnitudes = _magnitude_problems(self.robot, shapes)
+        errors += [InvalidSceneError(m) for m in magnitudes]
+        if magnitudes:                          # no geometry with numbers out of range
+            shapes = []
         errors += [InvalidSceneError(m) for m in overlap_problems(shapes, self.robot.r)]
         for label in ("start", "goal"):
             q = getattr(self, label)
@@ -362,7 +400,7 @@ class Scene:
 
         ≥ 0 exactly where the robot centred at p is free (touching allowed).
         """
-        p = np.asarray(points, dtype=float)
+        p = _points(points)
         if p.ndim == 0 or p.shape[-1] not in (2, 3):
             raise InvalidConfigurationError(
                 "points", f"must have shape (..., 2) or (..., 3) (configurations), got shape {p.shape}")
@@ -388,7 +426,7 @@ class Scene:
 
         Returns a bool for one point, an array of bools for a batch.
         """
-        p = np.asarray(q, dtype=float)
+        p = _points(q)
         c = self.clearance(p)
         scale = np.maximum(self.robot.r, np.max(np.abs(p[..., :2]), axis=-1))
         out = c >= -CONTACT_TOL * scale
@@ -655,6 +693,11 @@ def _numbers(value, label: str, n: int, error=InvalidSceneError) -> list:
         if bad and isinstance(bad[0], (int, float, _BadNumber)) and not isinstance(bad[0], bool):
             msg += f": {_show(bad[0])}"
         raise error(label, msg) if issubclass(error, InvalidInputError) else error(f"{label}: {msg}")
+    for k, v in enumerate(value[:2] if n == 3 else value):         # a heading may be any finite angle
+        rule = _validate.magnitude_rule(float(v))
+        if rule is not None:
+            msg = f"entry {k} {rule}"
+            raise error(label, msg) if issubclass(error, InvalidInputError) else error(f"{label}: {msg}")
     return value
 
 
@@ -701,6 +744,10 @@ def _robot(d: dict, src: str) -> Robot:
         if not _is_number(rd[key]):
             raise InvalidParameterError(f"{src}: robot: {key}", f"must be a number, got {_show(rd[key])}")
     _unknown(rd, ("b", "r"), f"{src}: robot")
+    for key in ("b", "r"):
+        rule = _validate.magnitude_rule(float(rd[key]))
+        if rule is not None:
+            raise InvalidParameterError(f"{src}: robot: {key}", rule)
     try:
         return Robot(rd["b"], rd["r"])
     except InvalidInputError as exc:
@@ -776,7 +823,8 @@ def _check_shape_json(d: dict, label: str, depth: int = 0) -> None:
     """Obstacle fields other than ``type`` hold finite numbers, lists of them or nested shapes (no strings, booleans)."""
     def bad(v) -> str | None:
         if _is_number(v):
-            return None
+            rule = _validate.magnitude_rule(float(v))
+            return None if rule is None else f"{_show(v)}: numbers {rule.replace(', got', ';')}"
         if isinstance(v, list):
             return next((b for b in map(bad, v) if b is not None), None)
         if isinstance(v, dict) and "type" in v:
