@@ -1,7 +1,7 @@
 """Independent oracles for the tests: signed distances computed from a shape's parameters alone.
 
 Nothing here calls an mwr shape's own geometry (``signed_distance``, ``support``, ``pieces``,
-``outline``): discs, capsules and rounded boxes by their closed forms, polygons by shapely,
+``outline``): discs, capsules and rounded boxes by their closed forms, polygons and convex hulls by shapely,
 ellipses and superellipses by minimising the distance to the boundary point at polar angle
 φ, r(φ) = (|cos φ / a|^p + |sin φ / c|^p)^(−1/p), over a grid of φ refined by golden section
 (the refined distance is exact to rounding where the grid cell holds the minimiser, which a
@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from mwr.geometry import Capsule, Disc, Ellipse, Polygon, RoundedBox, Superellipse
+from mwr.geometry import Capsule, ConvexHull, Disc, Ellipse, Polygon, RoundedBox, Superellipse
 
 
 def _local(xy, center, angle):
@@ -96,7 +96,9 @@ def signed_distance(shape, xy, far: float = math.inf) -> np.ndarray:
     if isinstance(shape, Polygon):
         import shapely
 
-        poly = shapely.Polygon(shape.vertices)
+        # a hull from its own points (shapely's hull, not mwr's vertices)
+        poly = (shapely.MultiPoint(shape.points).convex_hull if isinstance(shape, ConvexHull)
+                else shapely.Polygon(shape.vertices))
         pts = shapely.points(xy)
         d = shapely.distance(pts, poly.exterior)
         return np.where(shapely.contains(poly, pts), -d, d)

@@ -44,3 +44,19 @@ def test_the_oracle_is_mwrs_signed_distance(kind):
         assert np.any(want < 0) and np.any(want > 0)
         checked += 1
     assert checked > 0
+
+
+def test_the_oracle_is_mwrs_signed_distance_on_random_scene_shapes():
+    """The kinds random_scene draws (convex hulls among them, by shapely's hull of the same points)."""
+    from mwr.scenes.generate import random_scene
+
+    rng = np.random.default_rng(8)
+    kinds = set()
+    for seed in range(12):
+        for o in random_scene(seed, 3).obstacles:
+            x0, y0, x1, y1 = o.bounding_box()
+            xy = rng.uniform([x0 - 1, y0 - 1], [x1 + 1, y1 + 1], (300, 2))
+            np.testing.assert_allclose(oracles.signed_distance(o, xy), np.asarray(o.signed_distance(xy)),
+                                       rtol=0, atol=1e-12)
+            kinds.add(type(o).__name__)
+    assert kinds == {"Disc", "ConvexHull", "Ellipse", "Capsule", "RoundedBox"}

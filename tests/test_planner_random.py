@@ -1,8 +1,8 @@
 """Issue 4, acceptance 1, 2, 4 and 5 on random scenes (mwr.scenes.generate) and on every shipped scene.
 
-Default run: 24 random scenes with 1–3 mixed obstacles. ``pytest -m slow``: 200 random
-scenes with 1–8 obstacles. Each plan is checked by the exact collision check and by
-dense sampling with each shape's own distance function, for its end and its cost, and
+Default run: 16 random scenes with 1–3 mixed obstacles, all binding (below). ``pytest -m slow``:
+200 random scenes with 1–8 obstacles. Each plan is checked by the exact collision check and by
+dense sampling with an independent distance (tests/oracles.py), for its end and its cost, and
 against the brute-force reference planner (exact ≤ reference).
 """
 
@@ -19,13 +19,29 @@ from mwr.collision import path_clearance
 from mwr.reference import plan_reference
 from mwr.scenes.generate import random_scene
 
+from . import oracles
 from .conftest import heading_error
 
 # The generic E5 jump points are refined by golden section to 1e-7·(1 + |∂P|) in arc
 # length (mwr.graph.jumps); the lemma residuals are linear in that error.
 LEMMA_TOL = 1e-6
 
-FAST = [(seed, 1 + seed % 3) for seed in range(24)]
+
+# Issue 17, item 3: in 14 of the 24 scenes random_scene(seed, 1 + seed % 3), seed < 24, the plan was the
+# obstacle-free RS distance, so those tests never exercised avoidance. The default scenes are now the first 16
+# seeds whose obstacle-free RS-optimal path collides (test_fast_scenes_are_the_first_binding_seeds recomputes
+# them), and every one of them must bind: plan cost ≥ RS distance + BINDS (measured: the smallest excess among
+# them is 3.3e-3, seed 20; the median 0.12).
+BINDS = 1e-3
+
+
+def _rs_collides(seed, n):
+    sc = random_scene(seed, n)
+    return not path_clearance(mwr.shortest_free_path(sc.start, sc.goal, sc.robot.b), sc.obstacles, sc.robot.r).free
+
+
+FAST_SEEDS = [1, 2, 4, 6, 8, 11, 16, 19, 20, 23, 27, 29, 32, 34, 35, 38]
+FAST = [(seed, 1 + seed % 3) for seed in FAST_SEEDS]
 SLOW_KNOWN: dict = {}     # seed -> reason, for a known gap (strict xfail); empty since the E9 touches fixed 1167
 SLOW = [pytest.param(seed, 1 + seed % 8, marks=pytest.mark.xfail(strict=True, reason=SLOW_KNOWN[seed]))
         if seed in SLOW_KNOWN else (seed, 1 + seed % 8) for seed in range(1000, 1200)]
@@ -44,7 +60,7 @@ def check_plan(sc, p):
             sub = mwr.Path(tuple(p.path.junctions[k]), (seg,), sc.robot.b)
             assert path_clearance(sub, sc.obstacles, sc.robot.r).free, (k, seg)
     q = p.path.sample(max(2000, int(200 * p.path.duration)))
-    assert float(np.min(sc.clearance(q[:, :2]))) >= -1e-9
+    assert float(np.min(oracles.clearance(sc, q[:, :2]))) >= -1e-9
 
 
 def check_lemmas(p):
@@ -93,6 +109,18 @@ def test_random_plan_is_free_exact_and_not_worse_than_the_reference(fast_plans, 
     check_plan(sc, p)
     ref = plan_reference(sc, resolution=1)
     assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)
+
+
+def test_fast_scenes_are_the_first_binding_seeds():
+    assert [seed for seed in range(FAST_SEEDS[-1] + 1) if _rs_collides(seed, 1 + seed % 3)] == FAST_SEEDS
+
+
+def test_every_fast_scene_binds(fast_plans):
+    """The count of binding scenes is asserted (all 16): a planner that ignored obstacles, or scenes that stopped
+    putting them in the way, fails here."""
+    excess = {seed: p.cost - mwr.free_distance(sc.start, sc.goal, sc.robot.b) for seed, (sc, p) in fast_plans.items()}
+    binding = [seed for seed, e in excess.items() if e >= BINDS]
+    assert len(binding) == len(FAST) == 16, excess
 
 
 @pytest.mark.parametrize("seed", [s for s, _ in FAST])
@@ -150,7 +178,7 @@ def test_two_touch_plan_is_the_limit_of_the_ocp(two_touches):
     assert gaps[1] <= max(0.5 * gaps[0], 1e-9), gaps
 
 
-@pytest.mark.parametrize("seed", [0, 3, 7, 10])
+@pytest.mark.parametrize("seed", FAST_SEEDS[:4])
 def test_random_invariances(fast_plans, seed):
     """Acceptance 4: rigid motion, scaling and time reversal leave the cost unchanged (scaled by the factor)."""
     sc, p = fast_plans[seed]
