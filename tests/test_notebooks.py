@@ -15,7 +15,7 @@ def test_notebooks_are_there_and_stored_without_outputs():
     nbformat = pytest.importorskip("nbformat")
     names = {p.name for p in NOTEBOOKS}
     assert {"01_free_space.ipynb", "02_visibility_graph.ipynb", "03_cross_validation.ipynb",
-            "04_new_shapes.ipynb"} <= names
+            "04_new_shapes.ipynb", "05_experiments.ipynb"} <= names
     for p in NOTEBOOKS:
         book = nbformat.read(p, as_version=4)
         nbformat.validate(book)
@@ -38,3 +38,22 @@ def test_notebook_executes(path, monkeypatch, tmp_path):
     errors = [o for c in book.cells if c.cell_type == "code" for o in c.get("outputs", [])
               if o.get("output_type") == "error"]
     assert not errors
+
+
+@pytest.mark.slow
+def test_experiments_notebook_at_full_size(monkeypatch, tmp_path):
+    """05_experiments with its full sweep: ≥ 500 planner queries (the default run above has 60) and 8 OMPL queries."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setenv("PYTHONPATH", str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    monkeypatch.setenv("MWR_SWEEP_QUERIES", "500")
+    monkeypatch.setenv("MWR_SWEEP_OMPL_QUERIES", "8")
+    monkeypatch.setenv("MWR_SWEEP_OMPL_BUDGETS", "0.25,1,4")
+    book = nbformat.read(ROOT / "notebooks" / "05_experiments.ipynb", as_version=4)
+    client = nbclient.NotebookClient(book, timeout=3600, kernel_name="python3",
+                                     resources={"metadata": {"path": str(tmp_path)}})
+    client.execute()
+    printed = "".join(o.get("text", "") for c in book.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    rows = int(printed.split(" rows in ")[0].split()[-1])
+    assert rows >= 500

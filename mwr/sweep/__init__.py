@@ -19,9 +19,9 @@ when a sweep runs.
 """
 
 from .rows import plan_row, run_task
-from .run import sweep
+from .run import local_cluster, sweep
 from .spec import SweepSpecError, load_spec
 from .table import COLUMNS, is_volatile, read_table, write_table
 
-__all__ = ["sweep", "load_spec", "SweepSpecError", "COLUMNS", "is_volatile", "read_table", "write_table",
+__all__ = ["sweep", "local_cluster", "load_spec", "SweepSpecError", "COLUMNS", "is_volatile", "read_table", "write_table",
            "plan_row", "run_task"]

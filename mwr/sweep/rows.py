@@ -213,8 +213,13 @@ def ompl_label(budget: float) -> str:
 
 
 def _ompl_columns(plan, scene, start, goal, budgets, planner: str) -> dict:
+    import multiprocessing
+
     out = {}
     try:
+        if multiprocessing.current_process().daemon:
+            raise RuntimeError("OMPL runs in a child process, which this daemonic Dask worker cannot start: make "
+                               "the cluster with distributed.worker.daemon = False (mwr.sweep.local_cluster(ompl=True))")
         peer = ompl_peer()
         query = scene.with_start_goal(start, goal)
     except Exception as exc:  # noqa: BLE001

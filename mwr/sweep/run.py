@@ -21,9 +21,9 @@ import time
 
 from .rows import iter_task, ompl_peer, run_task
 from .spec import SweepSpecError, load_spec
-from .table import combine, read_table, table_format, to_frame, write_table
+from .table import check_columns, combine, read_table, table_format, to_frame, write_table
 
-__all__ = ["sweep", "error_rows"]
+__all__ = ["sweep", "local_cluster", "error_rows"]
 
 
 def error_rows(task, skip, exc: BaseException, where: str = "worker") -> list[dict]:
@@ -66,8 +66,7 @@ def _check_available(spec) -> None:
 def _dask(workers, scheduler, client, ompl: bool):
     """A distributed.Client: the given one, one connected to ``scheduler``, or one on a new LocalCluster."""
     try:
-        import dask
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
     except ImportError as exc:
         raise SweepSpecError("workers", f"a Dask run needs dask[distributed] (pip install 'mwr[sweep]'), or "
                                         f"workers=0 to run in this process ({exc})") from None
@@ -83,13 +82,25 @@ def _dask(workers, scheduler, client, ompl: bool):
         with c:
             yield c
         return
-    n = workers or os.cpu_count() or 1
-    # OMPL runs each query in a child process, which daemonic worker processes may not have
-    with dask.config.set({"distributed.worker.daemon": not ompl}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               silence_logs=logging.ERROR)
+    cluster = local_cluster(workers, ompl=ompl)
     with cluster, Client(cluster) as c:
         yield c
+
+
+def local_cluster(workers: int | None = None, *, ompl: bool = False):
+    """A ``dask.distributed.LocalCluster`` for sweeps: ``workers`` single-threaded processes (default: one per core).
+
+    The planner is pure Python, so one process per core, not threads. With ``ompl``
+    the worker processes are not daemonic: the OMPL peer runs each query in a child
+    process, which a daemonic process may not start.
+    """
+    import dask
+    from dask.distributed import LocalCluster
+
+    n = workers or os.cpu_count() or 1
+    with dask.config.set({"distributed.worker.daemon": not ompl}):
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                            silence_logs=logging.ERROR)
 
 
 def sweep(spec, output=None, *, format: str | None = None, workers: int | None = None, scheduler: str | None = None,
@@ -153,13 +164,15 @@ def sweep(spec, output=None, *, format: str | None = None, workers: int | None =
     if progress is None:
         progress = sys.stdout.isatty()
 
-    from tqdm.auto import tqdm
+    from tqdm import tqdm
 
     new: list[dict] = []
     state = {"written": time.monotonic()}
 
+    extra = check_columns(sp.check_ocp is not None, sp.ompl)
+
     def table():
-        return combine([existing, to_frame(new)], order)
+        return combine([existing, to_frame(new)], order, extra)
 
     def save():
         if output is not None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 import pathlib
 
-__all__ = ["COLUMNS", "is_volatile", "column_type", "schema", "to_frame", "combine", "records", "read_table", "write_table",
+__all__ = ["COLUMNS", "check_columns", "is_volatile", "column_type", "schema", "to_frame", "combine", "records", "read_table", "write_table",
            "table_format"]
 
 _S, _F, _I, _B = "string", "float64", "int64", "bool"
@@ -49,6 +49,12 @@ _OPTIONAL = (("ocp_status", _S), ("ocp_N", _I), ("ocp_cost", _F), ("ocp_gap", _F
              ("ocp_phase_cost", _F), ("ocp_phase_gap", _F), ("ocp_found_cheaper", _B), ("time_ocp", _F))
 _OMPL_PREFIX = (("ompl_status_", _S), ("ompl_verified_", _B), ("ompl_cost_", _F), ("ompl_excess_", _F),
                 ("time_ompl_", _F))
+
+
+def check_columns(ocp: bool, budgets=()) -> list[str]:
+    """The columns that the optional checks add: the OCP's when ``ocp``, OMPL's for each budget (in seconds)."""
+    names = [n for n, _ in _OPTIONAL if n.startswith("ocp_") or n == "time_ocp"] if ocp else []
+    return names + [f"{prefix}{b:g}s" for b in budgets for prefix, _ in _OMPL_PREFIX]
 
 
 def is_volatile(name: str) -> bool:
@@ -168,10 +174,10 @@ def records(frame) -> list[dict]:
     return pa.Table.from_pandas(frame, schema=schema(list(frame.columns)), preserve_index=False).to_pylist()
 
 
-def combine(frames, order: dict):
+def combine(frames, order: dict, columns=()):
     """One table of ``frames`` (rows of a key kept once, the first), in the order of ``order`` (key → position);
-    keys not in ``order`` follow, in their order of appearance."""
-    rows, seen, columns = [], set(), []
+    keys not in ``order`` follow, in their order of appearance. ``columns`` are there even if all null."""
+    rows, seen, columns = [], set(), list(columns)
     for f in frames:
         if f is None:
             continue
