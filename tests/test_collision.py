@@ -417,18 +417,27 @@ def dense_check(oracle, q, kinds, amount, b, r, res: BatchClearance):
     return out
 
 
-@pytest.fixture(scope="module")
-def dense_results():
-    """Random segments near every shape type present, checked densely; ≥ 10^4 segments in all."""
+# Issue 17, item 9: the dense fixture of 10^4 segments (each sampled at 10^4 instants) took 94 s of CPU, a quarter
+# of the default suite. The default run checks DEFAULT_SEGMENTS of them, drawn the same way (every shape type,
+# both outcomes, contacts); the full 10^4 run under `pytest -m slow` (test_against_dense_check_full_size).
+DEFAULT_SEGMENTS = 2_000
+FULL_SEGMENTS = 10_000
+
+
+def _dense_results(total):
+    """Random segments near every shape type present, checked densely; ≥ ``total`` segments in all."""
     rng = np.random.default_rng(20240611)
-    # segments per type: more where the oracle is cheap; at least 10^4 in all (the budget goes to the types present)
+    # segments per type: more where the oracle is cheap; at least ``total`` in all (the budget goes to the types
+    # present)
     weight = {"Disc": 2.0, "Polygon": 2.0, "ConvexHull": 0.8, "Capsule": 1.2, "RoundedBox": 1.2, "Ellipse": 1.0,
               "Superellipse": 0.8, "MinkowskiSum": 0.6, "SupportShape": 0.4}
     total_w = sum(weight[n] for n in PRESENT)
     results = {}
     for name in PRESENT:
         rows = []
-        count = int(math.ceil(10_000 * weight[name] / total_w))
+        # at least 160 per type so that each type's contact and collision counts mean something (the full size
+        # gives every type ≥ 400, so its draws are those of the 10^4 run this fixture always was)
+        count = max(160, int(math.ceil(total * weight[name] / total_w)))
         groups = max(8, count // 40)
         for g in range(groups):
             made = make_shape(name, rng)
@@ -444,17 +453,23 @@ def dense_results():
     return results
 
 
+@pytest.fixture(scope="module")
+def dense_results():
+    return _dense_results(DEFAULT_SEGMENTS)
+
+
 def test_enough_segments(dense_results):
     total = sum(len(row[2]) for rows in dense_results.values() for row in rows)
-    assert total >= 10_000
+    assert total >= DEFAULT_SEGMENTS
     for name in ("Disc", "Polygon", "Ellipse"):
         assert name in dense_results
+    for name, rows in dense_results.items():              # every type present gets ≥ 8 shapes and ≥ 160 segments
+        assert len(rows) >= 8 and sum(len(row[2]) for row in rows) >= 160, name
 
 
-@pytest.mark.parametrize("name", PRESENT)
-def test_against_dense_check(dense_results, name):
+def _check_dense(rows):
     n_contact = n_collide = 0
-    for shape, r, q, kinds, amount, b, res, chk, _ in dense_results[name]:
+    for shape, r, q, kinds, amount, b, res, chk, _ in rows:
         ours = res.min_clearance
         # ours is a true minimum: never above a sample (beyond rounding)
         assert np.all(ours <= chk["dense"] + 1e-12), (shape, np.max(ours - chk["dense"]))
@@ -476,9 +491,23 @@ def test_against_dense_check(dense_results, name):
         n_contact += int(inner.sum())
         n_collide += int(has.sum())
     # the random segments exercise both outcomes
-    total = sum(len(row[2]) for row in dense_results[name])
+    total = sum(len(row[2]) for row in rows)
     assert 0.1 * total < n_collide < 0.9 * total
     assert n_contact > 0.05 * total
+
+
+@pytest.mark.parametrize("name", PRESENT)
+def test_against_dense_check(dense_results, name):
+    _check_dense(dense_results[name])
+
+
+@pytest.mark.slow
+def test_against_dense_check_full_size():
+    """The full 10^4 segments of the dense check (the default run checks DEFAULT_SEGMENTS)."""
+    results = _dense_results(FULL_SEGMENTS)
+    assert sum(len(row[2]) for rows in results.values() for row in rows) >= FULL_SEGMENTS
+    for rows in results.values():
+        _check_dense(rows)
 
 
 def test_vectorised_equals_per_segment(dense_results):
@@ -710,6 +739,7 @@ def test_free_only_mode_decides_like_the_exact_minimum(dense_results):
         clear = np.abs(exact.min_clearance + FREE_TOL) > 1e-12
         np.testing.assert_array_equal(fast.free[clear], exact.free[clear])
         grazing += int(np.sum(np.abs(exact.min_clearance) < 1e-9))
-    assert checked > 5000 and grazing > 50
+    total = sum(len(row[2]) for rows in dense_results.values() for row in rows)
+    assert checked > 0.5 * total and grazing > 50
     with pytest.raises(InvalidParameterError, match="exact_min"):
         batch_clearance(q[:1], kinds[:1], amount[:1], b, sc.obstacles, sc.robot.r, exact_min=False)

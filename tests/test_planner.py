@@ -61,15 +61,22 @@ def test_invariances(plans, name):
 
 @pytest.mark.parametrize("name", ["single_disc", "two_discs", "fig3_bitangents", "narrow_passage"])
 def test_never_worse_than_the_reference(plans, name):
+    """Exact ≤ reference, and the reference is a real answer near it: finite, and above the plan by at most 1e-3
+    relative (measured at resolution 2: 1.3e-4 on two_discs, 8.5e-5 single_disc, 8e-6 fig3, 0 narrow_passage —
+    its sampling error). ``p.cost <= ref.cost`` alone passed with an infinite reference."""
     ref = plan_reference(scenes.load(name), resolution=2)
+    assert ref.status == "optimal" and np.isfinite(ref.cost)
     assert plans[name].cost <= ref.cost + 1e-9
+    assert ref.cost - plans[name].cost <= 1e-3 * plans[name].cost, ref.cost - plans[name].cost
 
 
 def test_fig4_contact_rotation_beats_the_reference(plans):
     """Seed Fig. 4 scene: the optimum rotates in place at a contact (mwr.graph.contacts, family E8)."""
     p = plans["fig4_equal_angle"]
     ref = plan_reference(scenes.load("fig4_equal_angle"), resolution=2)
-    assert p.cost <= ref.cost + 1e-9
+    # "beats": by a clear margin (measured 0.086 of 2.71; the reference has no contact rotations), and against a
+    # finite reference
+    assert np.isfinite(ref.cost) and p.cost <= ref.cost - 0.03, (p.cost, ref.cost)
     assert any(jp.kind == "rotation" for jp in p.jump_points)
 
 
