@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 
 __all__ = ["MwrError", "InvalidInputError", "InvalidConfigurationError", "InvalidParameterError",
-           "InvalidShapeError", "InvalidSceneError", "IncompatiblePathsError", "combine"]
+           "InvalidShapeError", "InvalidSceneError", "IncompatiblePathsError", "ResourceLimitError", "combine"]
 
 
 class MwrError(Exception):
@@ -48,6 +48,10 @@ class InvalidShapeError(InvalidInputError):
 
 class InvalidSceneError(MwrError, ValueError):
     """A scene breaks a rule of the method (r ≤ b, overlapping grown obstacles, start or goal in collision)."""
+
+
+class ResourceLimitError(MwrError, ValueError):
+    """A valid request needs more than a stated cap (grid points, samples) allows; names the input and the cap."""
 
 
 class IncompatiblePathsError(MwrError, ValueError):

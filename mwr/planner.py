@@ -52,7 +52,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import networkx as nx
 import numpy as np
@@ -75,6 +75,7 @@ from .graph.jumps import _grid_poses, jump_pool
 from .graph.touches import split_at_touches, touch_edges
 from .path import Path, Segment, wrap_angle
 from .reeds_shepp import free_distance
+from .robot import Robot
 from .scene import Scene
 
 __all__ = ["Plan", "JumpPoint", "SceneGraph", "plan", "build_graph"]
@@ -278,13 +279,30 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
         or "infeasible" with a ``reason`` (start or goal in collision). Invalid input
         raises the documented :mod:`mwr.errors` exception.
     """
-    t_start = time.perf_counter()
     if not isinstance(scene, Scene):
         raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
     q0 = _validate.wrapped_configuration(scene.start if start is None else start, "start")
     q1 = _validate.wrapped_configuration(scene.goal if goal is None else goal, "goal")
     for name, q in (("start", q0), ("goal", q1)):
         if not scene.is_free(q):          # the scene's one rule for a touching start or goal (mwr.scene.CONTACT_TOL)
+            m = float(scene.clearance(np.array(q[:2])))
+            return Plan("infeasible", math.inf, None, nx.Graph(),
+                        reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
+    _check_grids(scene)
+    options = dict(verify=verify, resolution=resolution, slack=slack, max_expansions=max_expansions, cache=cache)
+    frame = _frame(scene)
+    if frame is None:
+        return _plan(scene, q0, q1, **options)
+    norm, centre, unit = frame
+    out = _plan(norm, _to_frame(q0, centre, unit), _to_frame(q1, centre, unit), **options)
+    return _from_frame(out, scene, q0, q1, centre, unit)
+
+
+def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_expansions, cache: bool) -> Plan:
+    """:func:`plan` for validated, wrapped and free q0, q1 in the frame the scene is given in."""
+    t_start = time.perf_counter()
+    for name, q in (("start", q0), ("goal", q1)):
+        if not scene.is_free(q):
             m = float(scene.clearance(np.array(q[:2])))
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
@@ -316,6 +334,116 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
 
 
 _PLANS: dict = {}
+
+# --- the normalised frame ---------------------------------------------------------------------------
+FRAME_B = (0.1, 10.0)
+"""A scene is planned as given when b is in this range and its centre is within FRAME_OFFSET·b of the origin."""
+FRAME_OFFSET = 1e3
+_FRAMES: dict = {}
+
+
+def _frame(scene: Scene):
+    """(normalised scene, centre c, unit b) for a scene whose numbers are far from O(1), else None.
+
+    The normalised scene is the image of the scene under p ↦ (p − c)/b, with c the centre
+    of the obstacles' bounding boxes: b = 1 and the obstacles around the origin, so the
+    planner's absolute tolerances (1e-9 at junctions and in the collision check) mean the
+    same for every scale and position. Headings are unchanged; no rotation is applied
+    (it would not change the numbers' magnitudes). A scene that cannot be scaled (a
+    shape without a JSON form or a ``scaled`` method) is planned as given.
+    """
+    hit = _FRAMES.get(id(scene))
+    if hit is not None and hit[0] is scene:
+        return hit[1]
+    b = scene.robot.b
+    if scene.obstacles:
+        boxes = np.array([o.bounding_box() for o in scene.obstacles])
+        centre = (0.5 * (boxes[:, 0].min() + boxes[:, 2].max()), 0.5 * (boxes[:, 1].min() + boxes[:, 3].max()))
+    else:
+        centre = (0.0, 0.0)
+    centre = (float(centre[0]), float(centre[1]))
+    frame = None
+    if not (FRAME_B[0] <= b <= FRAME_B[1]) or math.hypot(*centre) > FRAME_OFFSET * b:
+        try:
+            norm = Scene(Robot(1.0, scene.robot.r / b), [_shape_to_frame(o, centre, b, i)
+                                                         for i, o in enumerate(scene.obstacles)])
+            frame = (norm, centre, b)
+        except MwrError:
+            frame = None
+    if len(_FRAMES) > 32:
+        _FRAMES.clear()
+    _FRAMES[id(scene)] = (scene, frame)
+    return frame
+
+
+def _shape_to_frame(shape, centre, b: float, i: int):
+    from .scene import _scale_shape
+
+    return _scale_shape(shape.moved(0.0, (-centre[0], -centre[1])), 1.0 / b, f"obstacle {i}")
+
+
+def _to_frame(q, centre, b: float):
+    return ((q[0] - centre[0]) / b, (q[1] - centre[1]) / b, q[2])
+
+
+def _point_from_frame(p, centre, b: float):
+    return (centre[0] + b * float(p[0]), centre[1] + b * float(p[1]))
+
+
+def _from_frame(out: Plan, scene: Scene, q0, q1, centre, b: float) -> Plan:
+    """The plan of the normalised scene mapped back: path, cost, jump points and certificate costs.
+
+    ``graph`` and the certificate's ``chain`` stay in the normalised frame (recorded in
+    ``counts["frame"]`` as the unit b and the centre c: p = c + b·p'); the jump points'
+    ``free_piece`` is None (its costate is the normalised frame's).
+    """
+    counts = {**out.counts, "frame": {"unit": b, "centre": centre}}
+    if out.path is None:
+        return Plan(out.status, out.cost, None, out.graph, (), out.reason, out.timings, counts, out.certificate)
+    segs = []
+    q = out.path.junctions
+    for k, g in enumerate(out.path.segments):
+        if isinstance(g, BoundarySegment):
+            G = scene.grown(g.obstacle)
+            s0, _ = G.nearest(np.array([_point_from_frame(q[k], centre, b)]))
+            segs.append(BoundarySegment(G, float(np.ravel(s0)[0]), g.ds * b, g.heading_class, g.obstacle))
+        else:
+            segs.append(g.scaled(b))
+    path = Path(tuple(q0), tuple(segs), scene.robot.b)
+    e = path.end
+    gap = max(abs(e[0] - q1[0]), abs(e[1] - q1[1]))
+    if gap > 1e-9 * (1.0 + max(abs(q1[0]), abs(q1[1]), path.cost)) or abs(wrap_angle(e[2] - q1[2])) > 1e-9:
+        raise MwrError(f"internal: the plan mapped back from the normalised frame ends {gap:.3g} away from the goal")
+    jps = []
+    for jp in out.jump_points:
+        p = _point_from_frame(jp.point, centre, b)
+        s_j, _ = scene.grown(jp.obstacle).nearest(np.array([p]))
+        jps.append(replace(jp, s=float(np.ravel(s_j)[0]), point=p, free_piece=None,
+                           lambda3=None if jp.lambda3 is None else jp.lambda3 * b))
+    cert = out.certificate
+    if cert is not None:
+        cert = replace(cert, families_cost=cert.families_cost * b, polished_cost=cert.polished_cost * b,
+                       search_cost=cert.search_cost * b, final_cost=path.cost, bound=cert.bound * b,
+                       max_lambda3=cert.max_lambda3 * b)
+    return Plan(out.status, path.cost, path, out.graph, tuple(jps), out.reason, out.timings, counts, cert)
+
+
+def _check_grids(scene: Scene) -> None:
+    """The boundary grids of the planner fit their cap (mwr.graph.jumps.MAX_GRID_POINTS), else a clear error."""
+    from .errors import ResourceLimitError
+    from .graph.jumps import MAX_GRID_POINTS, grid_size
+
+    b = scene.robot.b
+    per_b = 16 if len(scene.obstacles) > 1 else 8          # the equal-angle seeds (E3) use b/16, the jumps b/8
+    for j in range(len(scene.obstacles)):
+        length = scene.grown(j).length
+        n = grid_size(length, b, per_b)
+        if n > MAX_GRID_POINTS:
+            raise ResourceLimitError(
+                f"obstacle {j}: its grown boundary is {length:.4g} long, {length / b:.3g} half axles (b = {b:.4g}); "
+                f"the planner's boundary grid (spacing b/{per_b}) would need {n:.3g} points, more than the cap of "
+                f"{MAX_GRID_POINTS} (mwr.graph.jumps.MAX_GRID_POINTS): obstacles up to about "
+                f"{MAX_GRID_POINTS / per_b:.0f} b around can be planned")
 
 
 def _plan_key(scene: Scene, q0, q1, *options):
@@ -658,7 +786,7 @@ def _assemble(graph: nx.Graph, nodes: list, q0, b: float) -> Path:
 def _verify(path: Path, scene: Scene, goal) -> None:
     e = path.junctions[-1]
     gap = max(abs(e[0] - goal[0]), abs(e[1] - goal[1]), abs(wrap_angle(e[2] - goal[2])))
-    if gap > 1e-9 * (1 + max(abs(goal[0]), abs(goal[1]))):
+    if gap > 1e-9 * (1 + max(abs(goal[0]), abs(goal[1]), path.cost)):      # rounding grows with the length too
         raise MwrError(f"internal: the planned path ends {gap:.3g} away from the goal")
     q = path.junctions
     for k, seg in enumerate(path.segments):

@@ -105,7 +105,7 @@ def _mutate_tree(rng: random.Random, d):
         del parent[key]
     elif op < 0.40:                                 # another value, often of another JSON type
         parent[key] = _weird(rng)
-    elif op < 0.70 and isinstance(value, (int, float)) and not isinstance(value, bool):
+    elif op < 0.70 and isinstance(value, (int, float)) and not isinstance(value, bool) and abs(value) < 1e300:
         parent[key] = _number(rng, float(value))
     elif op < 0.80 and isinstance(value, dict):     # an unknown field (a typo)
         value[rng.choice(["angel", "radious", "centre", "typ", "extra", "\ud800"])] = rng.choice([1.2, "a", None])

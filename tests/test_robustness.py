@@ -362,3 +362,94 @@ def test_crosscheck_start_equals_goal(disc_plan):
     assert still.status == "optimal" and still.cost == 0.0
     with pytest.raises(OcpInputError, match=r"^plan: has an empty path \(its start equals its goal"):
         ocp.crosscheck(still, scene)
+
+
+# --- the normalised frame: plans are invariant under rigid motion and scaling ------------------
+def _dyadic_two_discs():
+    """Two discs with every number a multiple of 1/4: exactly representable after a shift by 1e9."""
+    from mwr.geometry import Disc
+
+    return mwr.Scene(mwr.Robot(0.5, 0.625), [Disc((0, 0), 1.0), Disc((4, 0.5), 1.25)],
+                     start=(-3.5, -0.25, 0.0), goal=(8.0, 0.25, 0.5))
+
+
+def _canonical(name):
+    return _dyadic_two_discs() if name == "dyadic" else mwr.scenes.load(name)
+
+
+_BASE_PLANS: dict = {}
+
+
+def _base_cost(name, start, goal):
+    key = (name, start, goal)
+    if key not in _BASE_PLANS:
+        _BASE_PLANS[key] = mwr.plan(_canonical(name), start, goal).cost
+    return _BASE_PLANS[key]
+
+
+def _check_invariance(name, scale, angle, shift, heading_turns):
+    """Plan the image of the canonical scene under p ↦ R(angle)(scale·p) + shift (headings + angle, plus
+    ``heading_turns`` added to the start heading) and compare with the canonical plan (1e-9 relative)."""
+    base = _canonical(name)
+    moved = base.scaled(scale).moved(angle, shift)
+    start = (moved.start[0], moved.start[1], moved.start[2] + heading_turns)
+    goal = moved.goal
+    result = mwr.plan(moved, start, goal)
+    assert result.status == "optimal"
+    _ends_at(result.path, goal)
+    # the canonical query with the same poses: the start heading as the float start[2] describes it
+    q0 = (base.start[0], base.start[1], mwr._validate.heading(start[2]) - angle)
+    expected = scale * _base_cost(name, q0, base.goal)
+    assert result.cost == pytest.approx(expected, rel=1e-9)
+    if scale != 1.0 or max(abs(shift[0]), abs(shift[1])) > 1e3:
+        assert result.counts["frame"]["unit"] == pytest.approx(scale * base.robot.b)
+    for jp in result.jump_points:           # mapped back onto the moved scene's grown boundaries
+        m = float(moved.grown(jp.obstacle).signed_distance(np.array(jp.point)))
+        assert abs(m) <= 1e-9 * scale + 1e-15 * max(map(abs, jp.point))      # rounding of a point at |p|
+    return result
+
+
+@pytest.mark.parametrize("name, scale, angle, shift, turns", [
+    ("single_disc", 1e-6, 0.7, (3e-6, -2e-6), 0.0),
+    ("two_discs", 1e9, -2.1, (5e9, 1e9), 1e15),
+    ("dyadic", 1.0, 0.0, (1e9, -1e9), 0.0),
+    ("polygons", 1e3, 0.3, (0.0, 0.0), -1e9),
+])
+def test_plans_are_invariant_under_motion_and_scaling(name, scale, angle, shift, turns):
+    assert _check_invariance(name, scale, angle, shift, turns).jump_points
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["single_disc", "two_discs", "polygons", "mixed_shapes"])
+@pytest.mark.parametrize("scale", [1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9])
+def test_plans_are_invariant_under_motion_and_scaling_full(name, scale):
+    for angle, shift, turns in ((0.0, (0.0, 0.0), 0.0), (0.7, (3 * scale, -2 * scale), 1e15),
+                                (-2.5, (1e9 * min(scale, 1.0), 1e9 * min(scale, 1.0)), -1e9)):
+        if scale < 1.0 and shift[0] >= 1e9 * scale and name != "single_disc":
+            continue
+        _check_invariance(name, scale, angle, shift, turns)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("shift", [(1e9, 0.0), (-1e9, 1e9), (1e6, -1e6)])
+def test_far_from_the_origin_full(shift):
+    for name in ("single_disc", "dyadic"):
+        _check_invariance(name, 1.0, 0.0, shift, 1e15)
+
+
+# --- stated caps on the planner's grids -----------------------------------------------------------
+@pytest.mark.parametrize("b, radius", [(1e-12, 1.0), (0.5, 1e12), (1e-4, 1.0)])
+def test_grids_beyond_the_cap_are_a_clear_error(b, radius, capsys, tmp_path):
+    from mwr.errors import ResourceLimitError
+    from mwr.geometry import Disc
+    from mwr.graph.jumps import MAX_GRID_POINTS
+
+    scene = mwr.Scene(mwr.Robot(b, 1.2 * b), [Disc((0, 0), radius)], start=(-3 * radius, 0, 0),
+                      goal=(3 * radius, 0, 0))
+    with pytest.raises(ResourceLimitError, match=rf"^obstacle 0: its grown boundary is .* more than the cap of "
+                                                 rf"{MAX_GRID_POINTS}"):
+        mwr.plan(scene)
+    f = tmp_path / "big.json"
+    scene.to_json(f)
+    [line] = _cli_error(["plan", str(f)], capsys)
+    assert "more than the cap" in line

@@ -36,8 +36,10 @@ def convex_polygon_vertices(vertices, name: str = "polygon") -> np.ndarray:
     if np.any(lengths <= _REL_TOL * scale):
         i = int(np.argmin(lengths))
         raise InvalidShapeError(name, f"vertices {i} and {(i + 1) % len(v)} coincide")
-    area2 = float(np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1]))
-    if abs(area2) <= _REL_TOL * scale * scale:
+    w = v - v.mean(axis=0)                 # about the centroid: no cancellation far from the origin
+    ext = float(np.abs(w).max())
+    area2 = float(np.sum(w[:, 0] * np.roll(w[:, 1], -1) - np.roll(w[:, 0], -1) * w[:, 1]))
+    if abs(area2) <= _REL_TOL * ext * ext:      # relative to the polygon's own size (scale-invariant)
         raise InvalidShapeError(name, "is degenerate (zero area: all vertices collinear)")
     if area2 < 0:
         v, e = v[::-1].copy(), None

@@ -34,12 +34,13 @@ import math
 
 import numpy as np
 
+from ..errors import ResourceLimitError
 from ..geometry.boundary import GrownBoundary
 from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, free_distance, to_local
 from .edges import Candidate, CandidatePool, Vertex
 from .geodesic import geodesic_to_boundary
 
-__all__ = ["boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "jump_pool", "grid_costs",
+__all__ = ["MAX_GRID_POINTS", "grid_size", "boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "jump_pool", "grid_costs",
            "refine_minima"]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
@@ -48,9 +49,36 @@ _KINK_AFTER = 12          # Brent steps before the rows still running are tried 
 _KINK_AFTER_START = 8     # the same from a parabola through three known points (smooth minima converge sooner)
 
 
+MAX_GRID_POINTS = 50_000
+"""Cap on the points of one boundary grid (:func:`boundary_grid`): about 300 MB of candidate costs.
+
+The grid's spacing b/per_b is what the bracketing of the jump points needs, so a longer
+grid is not thinned (which would silently miss minima): a boundary longer than
+MAX_GRID_POINTS·b/per_b (6250 b for the jump grid) raises
+:class:`~mwr.errors.ResourceLimitError` instead.
+"""
+
+
+def grid_size(length: float, b: float, per_b: int = 8, minimum: int = 64) -> int:
+    """Points of the grid of :func:`boundary_grid` on a boundary of this length (may exceed the cap)."""
+    ratio = per_b * length / b
+    return max(minimum, math.ceil(ratio)) if math.isfinite(ratio) and ratio < 2.0 ** 62 else 2 ** 62
+
+
 def boundary_grid(bj: GrownBoundary, b: float, per_b: int = 8, minimum: int = 64) -> np.ndarray:
-    """Uniform arc-length grid on ∂P with spacing ≤ b/``per_b`` (at least ``minimum`` points)."""
-    n = max(minimum, math.ceil(per_b * bj.length / b))
+    """Uniform arc-length grid on ∂P with spacing ≤ b/``per_b`` (at least ``minimum`` points).
+
+    Raises
+    ------
+    ResourceLimitError
+        If that needs more than :data:`MAX_GRID_POINTS` points.
+    """
+    n = grid_size(bj.length, b, per_b, minimum)
+    if n > MAX_GRID_POINTS:
+        raise ResourceLimitError(
+            f"a grown obstacle boundary is {bj.length:.4g} long, {bj.length / b:.3g} half axles (b = {b:.4g}): its "
+            f"grid of spacing b/{per_b} would need {n:.3g} points, more than the cap of {MAX_GRID_POINTS}; the planner "
+            f"handles obstacles up to about {MAX_GRID_POINTS / per_b:.0f} b around")
     return np.arange(n) * (bj.length / n)
 
 
