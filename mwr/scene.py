@@ -64,6 +64,8 @@ from . import _validate
 from .errors import InvalidConfigurationError, InvalidInputError, InvalidParameterError, InvalidSceneError, \
     InvalidShapeError, MwrError, combine, prefixed
 from .geometry.base import ConvexShape
+from .geometry.disc import Disc
+from .geometry.polygon import Polygon
 from .geometry.boundary import GrownBoundary
 from .geometry.distance import shape_distance
 from .geometry.registry import SHAPE_TYPES, from_dict
@@ -145,20 +147,38 @@ def _check_free(shapes, r: float, q, label: str) -> None:
                                 f"(distance {_fmt(d[k], r)} < r = {_fmt(r, d[k])}{where})")
 
 
-def _magnitude_problems(robot: Robot, shapes) -> list[str]:
+MAX_OBSTACLES = 100_000
+"""Most obstacles in one scene (a larger file is rejected at once: the planner's pair families grow as n²)."""
+
+
+def _box(o: ConvexShape) -> tuple[float, float, float, float]:
+    """The bounding box; closed forms for discs and polygons (a large file has many)."""
+    if isinstance(o, Disc):
+        (x, y), r = o.center, o.radius
+        return x - r, y - r, x + r, y + r
+    if isinstance(o, Polygon):
+        v = np.asarray(o.vertices)
+        return float(v[:, 0].min()), float(v[:, 1].min()), float(v[:, 0].max()), float(v[:, 1].max())
+    return tuple(float(v) for v in o.bounding_box())
+
+
+def _magnitude_problems(robot: Robot, shapes, boxes=None) -> list[str]:
     """b, r and the obstacles' bounding boxes within the magnitudes of ``mwr._validate.MAX_MAGNITUDE``."""
     out = []
     for key in ("b", "r"):
         rule = _validate.magnitude_rule(getattr(robot, key))
         if rule is not None:
             out.append(f"robot {key}: {rule}")
-    for i, o in shapes:
-        try:
-            with np.errstate(all="ignore"):
-                box = [float(v) for v in o.bounding_box()]
-        except (ArithmeticError, ValueError) as exc:
-            out.append(f"obstacle {i}: its bounding box cannot be computed ({exc})")
-            continue
+    for k, (i, o) in enumerate(shapes):
+        if boxes is not None:
+            box = boxes[k]
+        else:
+            try:
+                with np.errstate(all="ignore"):
+                    box = _box(o)
+            except (ArithmeticError, ValueError) as exc:
+                out.append(f"obstacle {i}: its bounding box cannot be computed ({exc})")
+                continue
         if not all(math.isfinite(v) and abs(v) <= _validate.MAX_MAGNITUDE for v in box):
             out.append(f"obstacle {i}: its bounding box {tuple(box)} is not within ±{_validate.MAX_MAGNITUDE:g}")
         elif max(box[2] - box[0], box[3] - box[1]) < _validate.MIN_MAGNITUDE:
@@ -177,7 +197,7 @@ def _overlap_line(i: int, j: int, d: float, r: float) -> str:
             f"2r = {_fmt(2 * r, d)}; the method needs disjoint P_i")
 
 
-def overlap_problems(shapes, r: float) -> list[str]:
+def overlap_problems(shapes, r: float, boxes=None) -> list[str]:
     """One line per pair of grown obstacles that are not disjoint: dist(O_i, O_j) ≤ 2r.
 
     ``shapes`` are (index, shape) pairs. Broad phase: a k-d tree over the bounding circles
@@ -193,7 +213,7 @@ def overlap_problems(shapes, r: float) -> list[str]:
         return []
     from scipy.spatial import cKDTree
 
-    boxes = np.array([o.bounding_box() for _, o in shapes], dtype=float)
+    boxes = np.array([_box(o) for _, o in shapes] if boxes is None else boxes, dtype=float)
     centres = 0.5 * (boxes[:, :2] + boxes[:, 2:])
     radii = 0.5 * np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1])
     if not (np.all(np.isfinite(centres)) and np.all(np.isfinite(radii))):
@@ -326,12 +346,20 @@ class Scene:
         object.__setattr__(self, "obstacles", obstacles)
         for label in ("name", "description"):
             _collect(errors, _text, getattr(self, label), label)
+        if len(obstacles) > MAX_OBSTACLES:
+            raise InvalidSceneError(f"obstacles: {len(obstacles)} are more than the {MAX_OBSTACLES} a scene may hold")
         shapes = [(i, o) for i, o in enumerate(obstacles) if isinstance(o, ConvexShape)]
-        magnitudes = _magnitude_problems(self.robot, shapes)
+        boxes = None
+        try:
+            with np.errstate(all="ignore"):
+                boxes = [_box(o) for _, o in shapes]
+        except (ArithmeticError, ValueError):
+            pass                                # _magnitude_problems names the obstacle
+        magnitudes = _magnitude_problems(self.robot, shapes, boxes)
         errors += [InvalidSceneError(m) for m in magnitudes]
         if magnitudes:                          # no geometry with numbers out of range
-            shapes = []
-        errors += [InvalidSceneError(m) for m in overlap_problems(shapes, self.robot.r)]
+            shapes = boxes = []
+        errors += [InvalidSceneError(m) for m in overlap_problems(shapes, self.robot.r, boxes)]
         for label in ("start", "goal"):
             q = getattr(self, label)
             if q is not None:
@@ -591,20 +619,25 @@ def _decode(data: bytes, label: str) -> str:
                                 f"{exc.start} cannot be decoded)") from None
 
 
-_STRINGS = None
-
-
 def _text_depth(text: str) -> int:
-    """The deepest nesting of [ and { in JSON text (string contents skipped), vectorised."""
-    global _STRINGS
-    import re
+    """The deepest nesting of [ and { in JSON text, string contents skipped (vectorised: a 50 MB file in ~0.3 s).
 
-    if _STRINGS is None:
-        _STRINGS = re.compile(r'"(?:[^"\\]|\\.)*"')
-    bare = _STRINGS.sub('""', text)
-    codes = np.frombuffer(bare.encode("utf-8", "surrogatepass"), dtype=np.uint8)
-    step = (codes == ord("[")).astype(np.int64) + (codes == ord("{")) - (codes == ord("]")) - (codes == ord("}"))
-    return int(np.max(np.cumsum(step), initial=0))
+    Escaped characters are dropped first (only when the text has a backslash); the rest
+    is inside a string where the count of preceding quotes is odd.
+    """
+    if "\\" in text:
+        import re
+        text = re.sub(r"\\.", "", text, flags=re.S)
+    codes = np.frombuffer(text.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+    inside = np.bitwise_xor.accumulate(codes == ord('"'))          # odd number of quotes so far
+    step = _BRACKET_STEP[codes]
+    step[inside] = 0
+    return int(np.max(np.cumsum(step, dtype=np.int32), initial=0))
+
+
+_BRACKET_STEP = np.zeros(256, dtype=np.int8)
+_BRACKET_STEP[[ord("["), ord("{")]] = 1
+_BRACKET_STEP[[ord("]"), ord("}")]] = -1
 
 
 def _check_depth(data, label: str) -> None:
@@ -778,6 +811,8 @@ def _scene_from_dict(d, src: str) -> Scene:
     if not isinstance(obs, list):
         errors.append(InvalidSceneError(f"{src}: obstacles must be a list, got {type(obs).__name__}"))
         obs = []
+    if len(obs) > MAX_OBSTACLES:
+        raise InvalidSceneError(f"{src}: obstacles: {len(obs)} are more than the {MAX_OBSTACLES} a scene may hold")
     for i, od in enumerate(obs):
         o = _collect(errors, _obstacle, od, f"{src}: obstacles[{i}]")
         if o is not None:

@@ -453,3 +453,20 @@ def test_grids_beyond_the_cap_are_a_clear_error(b, radius, capsys, tmp_path):
     scene.to_json(f)
     [line] = _cli_error(["plan", str(f)], capsys)
     assert "more than the cap" in line
+
+
+def test_obstacle_count_cap():
+    from mwr.scene import MAX_OBSTACLES
+
+    with pytest.raises(InvalidSceneError, match=rf"^scene: obstacles: {MAX_OBSTACLES + 1} are more than the "
+                                                rf"{MAX_OBSTACLES} a scene may hold$"):
+        load_scene({"robot": {"b": 0.5, "r": 0.6}, "obstacles": [{}] * (MAX_OBSTACLES + 1)})
+
+
+def test_depth_of_json_text_skips_strings():
+    from mwr.scene import _text_depth
+
+    assert _text_depth('{"a": "[[[", "b": [[1]]}') == 3
+    assert _text_depth('{"a": "x\\\\\\"[[[", "b": [[{}]]}') == 4        # an escaped quote inside the string
+    assert _text_depth('{"a": "]]]]]", "b": ' + "[" * 50 + "]" * 50 + "}") == 51
+    assert _text_depth("[]") == 1 and _text_depth("3") == 0
