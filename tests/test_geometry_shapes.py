@@ -663,14 +663,10 @@ def test_steiner_area(cid, r):
     assert err <= STEINER_TOL
 
 
-P8_LIMIT = pytest.mark.xfail(strict=True, reason="p = 8: h'² ~ |δ|^(2/7) at the axis normals; the geometric "
-                                                 "grading of boundary.py does not reach 1e-8 there")
-
-
 @pytest.mark.parametrize("shape", [
     Superellipse((0.1, 0.2), (2.0, 0.5), 1.05, 0.3),     # h' has a near-jump (rounded rhombus)
-    Superellipse((0.1, 0.2), (2.0, 0.5), 2.5, 0.3),      # h'² ~ |δ|^(2/3) at the axis normals
-    pytest.param(Superellipse((0.1, 0.2), (2.0, 0.5), 8.0, 0.3), marks=P8_LIMIT),   # h'² ~ |δ|^(2/7)
+    Superellipse((0.1, 0.2), (2.0, 0.5), 2.5, 0.3),      # charted (p > 2): κ_O ~ |ψ|^(1/2) at the axis points
+    Superellipse((0.1, 0.2), (2.0, 0.5), 8.0, 0.3),      # flat axis points: charted by the polar angle
     Ellipse((0.0, 0.0), (4.0, 0.15), 0.3),               # h analytic only in a strip of width ~ b/a
     Ellipse((0.0, 0.0), (10.0, 0.2), 0.3),
 ], ids=["superellipse p=1.05", "superellipse p=2.5", "superellipse p=8", "ellipse 4:0.15 at 0.3", "ellipse 10:0.2"])
@@ -678,7 +674,7 @@ def test_steiner_area_hard_quadrature(shape):
     gb = GrownBoundary(shape, 0.2)
     A = shape.area + 0.2 * shape.perimeter + math.pi * 0.04
     err = abs(gb.area - A) / A
-    record("known core limit: Steiner area", repr(shape), err)
+    record("Steiner area, hard quadrature", repr(shape), err)
     assert err <= STEINER_TOL
 
 
@@ -874,18 +870,23 @@ def test_base_generic_signed_distance_near_flat_axis():
     assert err <= DIST_TOL
 
 
-@pytest.mark.xfail(strict=True, reason="core limitation (normal-angle parametrisation of Curve pieces): for p > 2 the "
-                                       "support point is Hölder-1/(p-1) in θ at the axis normals, so GrownBoundary.point(s) "
-                                       "jumps there by about a·(a·1e-15/c)^(1/(p-1)) (2.5e-8 at p = 3, 3e-5 at p = 4)")
-def test_superellipse_large_p_arc_length_gap_core_limit():
+def test_superellipse_large_p_arc_length_has_no_gap():
+    """p = 4 (as in the shipped ``mixed_shapes``): chords across every flat axis point equal the arc-length step.
+
+    Parametrised by the normal angle this boundary jumped by about 3e-5 there (no double
+    angle reaches the stretch of ∂O next to a flat point); the polar chart of
+    :class:`~mwr.geometry.superellipse.PolarChart` removes the jump. Chord = 2 sin(κh/2)/κ
+    on a curve of curvature κ ≤ 1/r, so with h = 1e-7 chord and h agree to 1e-13 up to
+    the 1e-13 (1 + L) Newton tolerance of the inversion s ↦ ψ.
+    """
     shape = Superellipse((-1.0, 1.0), (1.5, 1.0), 4.0, -0.3)
     gb = GrownBoundary(shape, 0.2)
     worst = 0.0
     for s0 in gb.s_at_normal(np.array(shape.breakpoints())):
         s = s0 + np.linspace(-1e-4, 1e-4, 2001)
-        worst = max(worst, float(np.max(np.linalg.norm(np.diff(gb.point(s), axis=0), axis=1) - np.diff(s))))
-    record("known core limit: arc-length jump (p=4)", "p=4", worst)
-    assert worst <= DIST_TOL
+        worst = max(worst, float(np.max(np.abs(np.linalg.norm(np.diff(gb.point(s), axis=0), axis=1) - np.diff(s)))))
+    record("arc-length chords across flat axis points (p=4)", "p=4", worst)
+    assert worst <= 1e-11
 
 
 def test_superellipse_area_and_perimeter_independent():

@@ -12,7 +12,21 @@ the shape's breakpoints and graded geometrically towards them, where h may be on
 Hölder-continuous: about 1e-15 relative for analytic h, and 1e-10 or better in the
 tests for eccentric ellipses and superellipses). Arcs (discs, polygon
 corners) and flats (polygon edges) are exact. The inverse θ(s) on a smooth piece is a
-bracketed Newton iteration to 1e-13 in s.
+bracketed Newton iteration to 1e-13 (1 + length) in s.
+
+A smooth piece may instead carry a :class:`~mwr.geometry.pieces.Chart`, a regular
+parameter ψ of the shape's choosing (the superellipse with p > 2, whose flat axis points
+make p_O(θ) only Hölder-continuous in θ, so that no double θ reaches the stretch of ∂O
+next to them). Then q(ψ) = p_O(ψ) + r u(θ(ψ)), ds = |p_O'(ψ)| (1 + r κ_O(ψ)) dψ and,
+since ∫ κ_O |p_O'| dψ = θ,
+
+    s(ψ) − s(ψ0) = ∫_{ψ0}^{ψ} |p_O'| dψ' + r (θ(ψ) − θ(ψ0)),
+
+by the same Gauss–Legendre panels (in ψ, graded toward every chart breakpoint); ψ(s) is
+the same bracketed Newton iteration (ds/dψ > 0 everywhere), θ(s) = θ(ψ(s)), the
+curvature κ_O/(1 + r κ_O), the point of normal θ the chart's ψ(θ), and ``nearest``
+refines the foot of the normal in ψ (the nearest normal angle alone cannot resolve a
+flat stretch).
 
 Positions along ∂P are arc lengths s ∈ [0, length), measured CCW from the start of
 the first piece; every function takes s modulo the length.
@@ -23,6 +37,7 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -46,6 +61,19 @@ def _gl_integral(f, a, b):
     return half * np.sum(f(nodes) * _GL_W, axis=-1)
 
 
+def _graded_edges(cuts: list, breaks: set) -> np.ndarray:
+    """Panel edges on [cuts[0], cuts[-1]]: panels of at most π/128 between cuts, graded toward the breaks."""
+    edges = [cuts[0]]
+    for a, b in zip(cuts[:-1], cuts[1:]):
+        m = max(1, math.ceil((b - a) / _PANEL))
+        inner = list(np.linspace(a, b, m + 1)[1:-1])
+        width = (b - a) / m
+        left = [a + width * g for g in _GRADING if width * g > 1e-13] if a in breaks else []
+        right = [b - width * g for g in _GRADING if width * g > 1e-13] if b in breaks else []
+        edges.extend(sorted(set(left + inner + right + [b])))
+    return np.array(edges)
+
+
 @dataclass(frozen=True)
 class _Piece:
     kind: str            # "arc", "flat", "curve"
@@ -56,10 +84,11 @@ class _Piece:
     center: tuple = ()   # arc: centre; flat: start point on ∂P
     radius: float = 0.0  # arc: radius on ∂P (= radius of O's arc + r)
     direction: tuple = ()  # flat: unit tangent
-    panels: np.ndarray | None = None   # curve: panel edges in θ
-    cum_h: np.ndarray | None = None    # curve: ∫ h from n0 to each panel edge
+    panels: np.ndarray | None = None   # curve: panel edges in the parameter (θ, or the chart's ψ)
+    cum_h: np.ndarray | None = None    # curve: ∫ h (charted: ∫ |p'|) from the start to each panel edge
     edge_s: np.ndarray | None = None   # curve: arc length at each panel edge
-    edge_dt: np.ndarray | None = None  # curve: dθ/ds = 1/(h + h'' + r) at each panel edge (NaN where unusable)
+    edge_dt: np.ndarray | None = None  # curve: d(parameter)/ds at each panel edge (NaN where unusable)
+    chart: Any = None                  # curve: the piece's Chart, or None for the normal angle
 
 
 @dataclass(frozen=True)
@@ -99,6 +128,8 @@ class GrownBoundary:
             length = float(np.hypot(*d))
             return _Piece("flat", s0, length, piece.normal, piece.normal, tuple(p0), 0.0, tuple(d / length))
         assert isinstance(piece, Curve)
+        if piece.chart is not None:
+            return self._grow_chart(piece, s0)
         cuts = [piece.n0, piece.n1]
         for t in self.shape.breakpoints():
             k = math.ceil((piece.n0 - t) / (2 * math.pi))
@@ -108,16 +139,7 @@ class GrownBoundary:
                     cuts.append(t)
                 t += 2 * math.pi
         cuts = sorted(set(cuts))
-        breaks = set(cuts[1:-1])
-        edges = [cuts[0]]
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            m = max(1, math.ceil((b - a) / _PANEL))
-            inner = list(np.linspace(a, b, m + 1)[1:-1])
-            width = (b - a) / m
-            left = [a + width * g for g in _GRADING if width * g > 1e-13] if a in breaks else []
-            right = [b - width * g for g in _GRADING if width * g > 1e-13] if b in breaks else []
-            edges.extend(sorted(set(left + inner + right + [b])))
-        edges = np.array(edges)
+        edges = _graded_edges(cuts, set(cuts[1:-1]))
         h = piece.shape.support
         cum = np.r_[0.0, np.cumsum(_gl_integral(h, edges[:-1], edges[1:]))]
         hd = piece.shape.support_d
@@ -128,15 +150,40 @@ class GrownBoundary:
             dt = np.where(np.isfinite(rate) & (rate > 0), 1.0 / rate, np.nan)
         return _Piece("curve", s0, length, piece.n0, piece.n1, panels=edges, cum_h=cum, edge_s=edge_s, edge_dt=dt)
 
-    # --- smooth pieces: s(θ) and θ(s) -----------------------------------------------------
-    def _curve_s(self, p: _Piece, theta: np.ndarray) -> np.ndarray:
-        j = np.clip(np.searchsorted(p.panels, theta, side="right") - 1, 0, len(p.panels) - 2)
+    def _grow_chart(self, piece: Curve, s0: float) -> _Piece:
+        """A charted smooth piece: s(ψ) = ∫_lo^ψ |p'| + r (θ(ψ) − n0), panels graded toward every chart breakpoint."""
+        ch = piece.chart
+        bps = {float(t) for t in ch.breakpoints() if ch.lo <= t <= ch.hi}
+        cuts = sorted(bps | {float(ch.lo), float(ch.hi)})
+        edges = _graded_edges(cuts, bps)
+        cum = np.r_[0.0, np.cumsum(_gl_integral(ch.speed, edges[:-1], edges[1:]))]
+        theta, speed, kappa = ch.rates(edges)
+        edge_s = s0 + cum + self.r * (theta - piece.n0)
+        dt = 1.0 / (speed * (1.0 + self.r * kappa))
+        return _Piece("curve", s0, float(edge_s[-1] - s0), piece.n0, piece.n1, panels=edges, cum_h=cum,
+                      edge_s=edge_s, edge_dt=dt, chart=ch)
+
+    # --- smooth pieces: s(x) and x(s) for the parameter x (θ, or the chart's ψ) ---------
+    def _curve_s(self, p: _Piece, x: np.ndarray) -> np.ndarray:
+        """Arc length at parameter x of a smooth piece (θ; ψ on a charted piece)."""
+        j = np.clip(np.searchsorted(p.panels, x, side="right") - 1, 0, len(p.panels) - 2)
+        if p.chart is not None:
+            part = _gl_integral(p.chart.speed, p.panels[j], x)
+            return p.s0 + p.cum_h[j] + part + self.r * (p.chart.normal(x) - p.n0)
         h = self.shape.support
-        part = _gl_integral(h, p.panels[j], theta)
+        part = _gl_integral(h, p.panels[j], x)
         hd = self.shape.support_d
-        return p.s0 + hd(theta) - hd(p.n0) + p.cum_h[j] + part + self.r * (theta - p.n0)
+        return p.s0 + hd(x) - hd(p.n0) + p.cum_h[j] + part + self.r * (x - p.n0)
+
+    def _curve_rate(self, p: _Piece, x: np.ndarray) -> np.ndarray:
+        """ds/dx > 0: h + h'' + r in θ, or |p'(ψ)| (1 + r κ_O(ψ)) on a charted piece."""
+        if p.chart is not None:
+            _, speed, kappa = p.chart.rates(x)
+            return speed * (1.0 + self.r * kappa)
+        return self.shape.support(x) + self.shape.support_dd(x) + self.r
 
     def _curve_theta(self, p: _Piece, s: np.ndarray) -> np.ndarray:
+        """The parameter x(s) of a smooth piece (θ; ψ on a charted piece): bracketed Newton to 1e-13 in s."""
         edge_s = p.edge_s
         j = np.clip(np.searchsorted(edge_s, s, side="right") - 1, 0, len(p.panels) - 2)
         lo, hi = p.panels[j].copy(), p.panels[j + 1].copy()
@@ -144,7 +191,7 @@ class GrownBoundary:
         ds = np.where(s_hi > s_lo, s_hi - s_lo, 1.0)
         u = np.clip((s - s_lo) / ds, 0, 1)
         t = lo + (hi - lo) * u
-        # a better start (only a start: Newton below decides): the cubic Hermite interpolant of θ(s) on the panel
+        # a better start (only a start: Newton below decides): the cubic Hermite interpolant of x(s) on the panel
         u2, u3 = u * u, u * u * u
         herm = ((2 * u3 - 3 * u2 + 1) * lo + (u3 - 2 * u2 + u) * ds * p.edge_dt[j]
                 + (-2 * u3 + 3 * u2) * hi + (u3 - u2) * ds * p.edge_dt[j + 1])
@@ -162,11 +209,18 @@ class GrownBoundary:
             tt, f, idx = tt[~done], f[~done], todo[~done]
             lo[idx] = np.where(f < 0, tt, lo[idx])
             hi[idx] = np.where(f < 0, hi[idx], tt)
-            rate = self.shape.support(tt) + self.shape.support_dd(tt) + self.r
-            step = tt - f / rate
+            step = tt - f / self._curve_rate(p, tt)
             t[idx] = np.where((step > lo[idx]) & (step < hi[idx]), step, 0.5 * (lo[idx] + hi[idx]))
             todo = idx
         return t.reshape(shape)
+
+    def _curve_eval(self, p: _Piece, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(θ, point of ∂P) at arc lengths s on a smooth piece."""
+        x = self._curve_theta(p, s)
+        if p.chart is not None:
+            th = p.chart.normal(x)
+            return th, p.chart.point(x) + self.r * unit(th)
+        return x, self.shape.support_point(x) + self.r * unit(x)
 
     # --- evaluation by arc length ---------------------------------------------------------
     def _locate(self, s):
@@ -194,9 +248,8 @@ class GrownBoundary:
             th = p.n0
             x, y = p.center[0] + ds * p.direction[0], p.center[1] + ds * p.direction[1]
         else:
-            th = float(self._curve_theta(p, np.array([s]))[0])
-            sp = np.asarray(self.shape.support_point(np.array([th])), dtype=float)[0]
-            x, y = float(sp[0]) + self.r * math.cos(th), float(sp[1]) + self.r * math.sin(th)
+            t, xy = self._curve_eval(p, np.array([s]))
+            th, x, y = float(t[0]), float(xy[0, 0]), float(xy[0, 1])
         out = (float(th), float(x), float(y), k)
         if len(self._memo) >= 1 << 17:
             self._memo.clear()
@@ -217,9 +270,7 @@ class GrownBoundary:
         for k in T["curves"]:
             m = idx == k
             if np.any(m):
-                p = self._pieces[k]
-                t = self._curve_theta(p, s[m])
-                xy = self.shape.support_point(t) + self.r * unit(t)
+                t, xy = self._curve_eval(self._pieces[k], s[m])
                 th[m], x[m], y[m] = t, xy[..., 0], xy[..., 1]
         return th, x, y
 
@@ -266,8 +317,11 @@ class GrownBoundary:
                 return 1.0 / p.radius
             if p.kind == "flat":
                 return 0.0
-            th = self._curve_theta(p, s)
-            return 1.0 / (self.shape.support(th) + self.shape.support_dd(th) + self.r)
+            x = self._curve_theta(p, s)
+            if p.chart is not None:
+                kappa = p.chart.curvature(x)
+                return kappa / (1.0 + self.r * kappa)
+            return 1.0 / (self.shape.support(x) + self.shape.support_dd(x) + self.r)
         return self._per_piece(s, (), curvature)
 
     # --- inverse maps -------------------------------------------------------------------
@@ -285,6 +339,8 @@ class GrownBoundary:
                 continue
             if p.kind == "arc":
                 out[m] = p.s0 + p.radius * (t[m] - p.n0)
+            elif p.chart is not None:
+                out[m] = self._curve_s(p, p.chart.param(t[m]))
             else:
                 out[m] = self._curve_s(p, t[m])
         flats = [p for p in self._pieces if p.kind == "flat"]
@@ -312,6 +368,8 @@ class GrownBoundary:
         theta = self.shape.nearest_normal(flat)
         s = self.s_at_normal(theta)
         for q in self._pieces:                            # on an edge, slide along it
+            if q.chart is not None:
+                self._refine_nearest(q, flat, theta, s)
             if q.kind != "flat":
                 continue
             m = np.abs(np.mod(theta - q.n0 + math.pi, 2 * math.pi) - math.pi) <= 1e-12
@@ -319,6 +377,73 @@ class GrownBoundary:
                 along = (flat[m] - np.asarray(q.center)) @ np.asarray(q.direction)
                 s[m] = q.s0 + np.clip(along, 0.0, q.length)
         return s.reshape(p.shape[:-1]), self.signed_distance(p)
+
+    def _chart_area_rate(self, chart, x):
+        """(x dy − y dx)/dψ on a charted piece of ∂P: (q · u(θ)) |q'| = (p·u(θ) + r) |p'| (1 + r κ_O)."""
+        theta, speed, kappa = chart.rates(x)
+        pt = chart.point(x)
+        return (pt[..., 0] * np.cos(theta) + pt[..., 1] * np.sin(theta) + self.r) * speed * (1.0 + self.r * kappa)
+
+    def _refine_nearest(self, q: _Piece, points: np.ndarray, theta: np.ndarray, s: np.ndarray) -> None:
+        """On a charted piece, move s (in place) to the foot of the normal through each point, found in ψ.
+
+        The shape's nearest normal θ* is a double-precision angle, and near a flat point
+        (R_O = ∞) the support point of θ* may be far from the foot. The foot is the root of
+        g(ψ) = (x − p(ψ)) · T(ψ), T = u(θ(ψ) + π/2), where d|x − p|²/dψ = −2 |p'| g and
+        g' = −|p'| (1 + d κ_O) for the signed distance d along the normal (< 0 outside O):
+        the root with g going from + to − is the local minimum of the distance. It is
+        bracketed around ψ(θ*) by widths 1e-10·8^k (k ≤ 11; a piece closing the curve is
+        followed across its seam; where no bracket is found the support point of θ* is
+        kept) and found by Newton's method kept inside the bracket (bisection otherwise)
+        to adjacent floats.
+        """
+        ch = q.chart
+        t = q.n0 + np.mod(theta - q.n0, 2 * math.pi)
+        m = np.nonzero((t >= q.n0) & (t <= q.n1))[0]
+        if m.size == 0:
+            return
+        closed = q.n1 - q.n0 >= 2 * math.pi - 1e-12
+        span = ch.hi - ch.lo
+
+        def into(psi):                         # parameters on the piece (across the seam of a closed one)
+            return ch.lo + np.mod(psi - ch.lo, span) if closed else np.clip(psi, ch.lo, ch.hi)
+
+        def g(psi, x):
+            th, speed, kappa = ch.rates(into(psi))
+            d = x - ch.point(into(psi))
+            c, sn = np.cos(th), np.sin(th)
+            return d[:, 1] * c - d[:, 0] * sn, d[:, 0] * c + d[:, 1] * sn, speed, kappa
+
+        x, psi0 = points[m], ch.param(t[m])
+        lo, hi = psi0.copy(), psi0.copy()
+        found = np.zeros(m.size, dtype=bool)
+        for k in range(12):
+            w = 1e-10 * 8.0 ** k
+            todo = np.nonzero(~found)[0]
+            if todo.size == 0:
+                break
+            a, b = psi0[todo] - w, psi0[todo] + w
+            if not closed:
+                a, b = np.maximum(a, ch.lo), np.minimum(b, ch.hi)
+            ok = (g(a, x[todo])[0] >= 0) & (g(b, x[todo])[0] <= 0)
+            lo[todo[ok]], hi[todo[ok]], found[todo[ok]] = a[ok], b[ok], True
+        idx = np.nonzero(found)[0]
+        if idx.size == 0:
+            return
+        lo, hi, x = lo[idx], hi[idx], x[idx]
+        psi = np.where((psi0[idx] > lo) & (psi0[idx] < hi), psi0[idx], 0.5 * (lo + hi))
+        for _ in range(100):
+            f, dist, speed, kappa = g(psi, x)
+            lo = np.where(f > 0, psi, lo)
+            hi = np.where(f > 0, hi, psi)
+            slope = -speed * (1.0 + dist * kappa)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = psi - f / slope
+            new = np.where((slope < 0) & (step > lo) & (step < hi), step, 0.5 * (lo + hi))
+            if np.all((new == psi) | (f == 0) | (np.nextafter(lo, hi) >= hi)):
+                break
+            psi = new
+        s[m[idx]] = np.mod(self._curve_s(q, into(psi)), self.length)
 
     # --- measures ---------------------------------------------------------------------
     @property
@@ -342,6 +467,9 @@ class GrownBoundary:
                 a = np.asarray(p.center)
                 b = a + p.length * np.asarray(p.direction)
                 total += a[0] * b[1] - a[1] * b[0]
+            elif p.chart is not None:
+                total += float(np.sum(_gl_integral(lambda x: self._chart_area_rate(p.chart, x),
+                                                   p.panels[:-1], p.panels[1:])))
             else:
                 hp = lambda t: self.shape.support(t) + self.r          # noqa: E731
                 hd = self.shape.support_d

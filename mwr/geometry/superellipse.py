@@ -27,12 +27,19 @@ integer; they are declared in :meth:`Superellipse.breakpoints`:
 
 For p > 2 the support point depends on θ only Hölder-continuously (exponent 1/(p − 1)) at the
 axis normals: a normal angle within rounding (4 ulp) of an axis normal is taken to be that
-axis normal, so that h' agrees at θ and θ + 2π and at the breakpoints that
-:class:`GrownBoundary` uses, but no double-precision angle reaches the boundary points within
-about a·(a·1e-15/c)^{1/(p−1)} of an axis point (1e-11·a at p = 2.5, 2.5e-8·a at p = 3, 3e-5·a
-at p = 4, 1e-2·a at p = 8). Every support point returned is exactly on ∂O, but a boundary
-parametrised by normal angle jumps over that stretch; keep p ≲ 3 where arc length along
-the grown boundary matters to better than 1e-8.
+axis normal, so that h' agrees at θ and θ + 2π and at the breakpoints, but no
+double-precision angle reaches the boundary points within about a·(a·1e-15/c)^{1/(p−1)} of
+an axis point (1e-11·a at p = 2.5, 2.5e-8·a at p = 3, 3e-5·a at p = 4, 1e-2·a at p = 8).
+Every support point returned is exactly on ∂O, but a boundary parametrised by the normal
+angle would jump over that stretch. So for p > 2 the boundary piece carries a
+:class:`PolarChart` — the polar angle ψ of the scaled point (x/a, y/c), a regular
+parameter with closed-form point, speed, normal angle and curvature — and
+:class:`~mwr.geometry.GrownBoundary` parametrises the grown boundary by ψ: arc length is
+continuous and exact (to its quadrature and Newton tolerances, ~1e-12) for every p,
+including the flat stretches. Only maps that start from a normal angle (the support
+point, ``s_at_normal``) still cannot resolve points inside the stretch: there the normal
+angle is the axis normal to rounding. A Minkowski sum with a superellipse summand is
+parametrised by the normal angle (its pieces carry no chart), with the same limitation.
 
 The signed distance max_θ (p·u − h) is found by bracketing and bisection
 (the generic method of :class:`ConvexShape`), which is exact where h'' is huge.
@@ -54,9 +61,9 @@ from .. import _validate
 from ..errors import InvalidParameterError
 from ._quad import integrate
 from .base import ConvexShape, unit, unit_perp
-from .pieces import Curve
+from .pieces import Chart, Curve
 
-__all__ = ["Superellipse"]
+__all__ = ["Superellipse", "PolarChart"]
 
 _SNAP = 4 * np.finfo(float).eps   # relative rounding of θ − angle below which θ is an axis normal
 
@@ -173,8 +180,16 @@ class Superellipse(ConvexShape):
 
     # --- boundary and measures --------------------------------------------------------------
     def pieces(self):
+        """One :class:`Curve` over a full turn from the frame's +x axis point; for p > 2 with a polar chart.
+
+        For p > 2 the piece carries :class:`PolarChart` (the grown boundary is then
+        parametrised by the polar angle of the scaled point, regular at the flat axis
+        points); for p ≤ 2 the normal angle is the better parameter (at p < 2 the axis
+        points have infinite curvature) and no chart is given.
+        """
         n0 = self.angle - 2 * math.pi * math.floor((self.angle + math.pi) / (2 * math.pi))   # in [−π, π)
-        return (Curve(self, n0, n0 + 2 * math.pi),)
+        chart = PolarChart(self, n0) if self.exponent > 2.0 else None
+        return (Curve(self, n0, n0 + 2 * math.pi, chart),)
 
     @property
     def area(self) -> float:
@@ -220,3 +235,96 @@ class Superellipse(ConvexShape):
     def to_dict(self) -> dict:
         return {"type": "superellipse", "center": list(self.center), "axes": list(self.axes),
                 "exponent": self.exponent, "angle": self.angle}
+
+
+def _wrap(x):
+    """x modulo 2π into [−π, π)."""
+    return np.mod(x + math.pi, 2 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class PolarChart(Chart):
+    """∂O by the polar angle ψ of the scaled point (x/a, y/c), ψ ∈ [0, 2π] from the +x axis point.
+
+    In the shape's frame the boundary point is
+
+        x = a cos ψ / N,  y = c sin ψ / N,  N(ψ) = (|cos ψ|^p + |sin ψ|^p)^{1/p},
+
+    a regular parametrisation (the scaled point moves along the ray at angle ψ, so its
+    velocity has the nonzero component (−sin ψ, cos ψ)/N across the ray). With
+    N'/N = cos ψ sin ψ (|sin ψ|^{p−2} − |cos ψ|^{p−2}) / N^p the frame velocity is
+    (a X', c Y') with (X', Y') = ((−sin ψ, cos ψ) − (N'/N)(cos ψ, sin ψ)) / N. The outward
+    normal is along ∇F = (sgn x |x/a|^{p−1}/a, sgn y |y/c|^{p−1}/c), which lies in the
+    quadrant of ψ, so θ(ψ) = n0 + ψ + wrap(atan2(sgn(sin ψ)|sin ψ|^{p−1}/c,
+    sgn(cos ψ)|cos ψ|^{p−1}/a) − ψ) is continuous with θ(0) = n0. The implicit-curve
+    curvature (F_xx F_y² + F_yy F_x²)/|∇F|³ becomes, with C = |cos ψ|, S = |sin ψ|,
+
+        κ_O = (p − 1) (CS)^{p−2} N^{p+1} / (a² c² (C^{2p−2}/a² + S^{2p−2}/c²)^{3/2}),
+
+    zero at the axis points for p > 2 (every power is evaluated after scaling C, S by
+    max(C, S), so nothing underflows). The inverse ψ(θ) is the polar angle of the scaled
+    closed-form support point, unwrapped against θ − n0. All of it is closed form; the
+    functions are analytic except at the axis points ψ = kπ/2 (unless p is an even
+    integer), listed in :meth:`breakpoints`.
+    """
+
+    shape: "Superellipse"
+    n0: float
+    lo: float = 0.0
+    hi: float = 2 * math.pi
+
+    def _trig(self, psi):
+        psi = np.asarray(psi, dtype=float)
+        p = self.shape.exponent
+        cp, sp = np.cos(psi), np.sin(psi)
+        C, S = np.abs(cp), np.abs(sp)
+        M = np.maximum(C, S)                      # ≥ 1/√2
+        Cs, Ss = C / M, S / M
+        Np = Cs ** p + Ss ** p                    # (N/M)^p ∈ [1, 2]
+        return psi, cp, sp, M, Cs, Ss, Np
+
+    def point(self, psi):
+        a, c = self.shape.axes
+        p = self.shape.exponent
+        _, cp, sp, M, _, _, Np = self._trig(psi)
+        N = M * Np ** (1.0 / p)
+        X, Y = a * cp / N, c * sp / N
+        ca, sa = math.cos(self.shape.angle), math.sin(self.shape.angle)
+        x0, y0 = self.shape.center
+        return np.stack([x0 + ca * X - sa * Y, y0 + sa * X + ca * Y], axis=-1)
+
+    def rates(self, psi):
+        """(θ, |p'|, κ_O) from one evaluation of the trigonometric terms."""
+        a, c = self.shape.axes
+        p = self.shape.exponent
+        psi, cp, sp, M, Cs, Ss, Np = self._trig(psi)
+        N = M * Np ** (1.0 / p)
+        # N'/N = cos sin (S^{p−2} − C^{p−2}) / N^p, scaled by M: (Ss^{p−2} − Cs^{p−2}) / (M² Np)
+        m = cp * sp * (Ss ** (p - 2.0) - Cs ** (p - 2.0)) / (M * M * Np)
+        vx, vy = a * (-sp - m * cp) / N, c * (cp - m * sp) / N
+        speed = np.hypot(vx, vy)
+        gx = np.copysign(Cs ** (p - 1.0), cp) / a
+        gy = np.copysign(Ss ** (p - 1.0), sp) / c
+        theta = self.n0 + psi + _wrap(np.arctan2(gy, gx) - psi)
+        kappa = ((p - 1.0) * (Cs * Ss) ** (p - 2.0) * Np ** ((p + 1.0) / p)
+                 / (a * a * c * c * (Cs ** (2 * p - 2) / (a * a) + Ss ** (2 * p - 2) / (c * c)) ** 1.5))
+        return theta, speed, kappa
+
+    def speed(self, psi):
+        return self.rates(psi)[1]
+
+    def normal(self, psi):
+        return self.rates(psi)[0]
+
+    def curvature(self, psi):
+        return self.rates(psi)[2]
+
+    def param(self, theta):
+        a, c = self.shape.axes
+        theta = np.asarray(theta, dtype=float)
+        _, _, _, _, X, Y, _, _ = self.shape._frame(theta)
+        t = theta - self.n0
+        return np.clip(t + _wrap(np.arctan2(Y / c, X / a) - t), self.lo, self.hi)
+
+    def breakpoints(self) -> tuple[float, ...]:
+        return tuple(k * 0.5 * math.pi for k in range(5))
