@@ -50,13 +50,14 @@ def _multistart(name, n_seeds, N):
 
 
 def test_multistart_fast():
-    ms = _multistart("single_disc", 10, 150)
+    """Four seeds by default (issue 17, item 9: ten took 20 s); single_disc's ten are in the slow set below."""
+    ms = _multistart("single_disc", 4, 150)
     assert abs(ms.best["cost"] - ms.graph_cost) <= 1e-3 * ms.graph_cost
 
 
 def _scenes():
     out = []
-    for name in ["two_discs", "fig3_bitangents", "narrow_passage", "enclosed_start", "polygons", "mixed_shapes",
+    for name in ["single_disc", "two_discs", "fig3_bitangents", "narrow_passage", "enclosed_start", "polygons", "mixed_shapes",
                  "slalom", "free_space", "fig4_equal_angle"]:
         marks = [pytest.mark.xfail(strict=True, reason=KNOWN_GAPS[name])] if name in KNOWN_GAPS else []
         out.append(pytest.param(name, marks=marks, id=name))

@@ -128,8 +128,12 @@ def test_random_plan_satisfies_the_jump_lemmas(fast_plans, seed):
     check_lemmas(fast_plans[seed][1])
 
 
+@pytest.mark.slow
 def test_loose_departure_from_a_boundary_arc_is_locally_optimal_by_the_ocp(fast_plans):
-    """random_scene(1, 2) leaves ∂P_1 by the loose piece R- L+ after a tight arc: no OCP nearby is cheaper."""
+    """random_scene(1, 2) leaves ∂P_1 by the loose piece R- L+ after a tight arc: no OCP nearby is cheaper.
+
+    Slow (issue 17, item 9: 24 s of the default run); the default keeps the loose piece's extremal conditions
+    (test_random_plan_satisfies_the_jump_lemmas[1]) and the OCP agreement on Fig. 4 (tests/test_contacts.py)."""
     ocp = pytest.importorskip("ocp")
     sc, p = fast_plans[1]
     assert any(isinstance(s, BoundarySegment) for s in p.path.segments)
@@ -164,9 +168,13 @@ def test_touch_fixed_by_a_second_contact_beats_the_reference(two_touches):
     assert p.cost <= ref.cost + 1e-9, (p.cost, ref.cost, ref.word)
 
 
+@pytest.mark.slow
 def test_two_touch_plan_is_the_limit_of_the_ocp(two_touches):
     """The uniform OCP seeded from that plan: any cheaper OCP solution must be discretisation error, so the gap
-    shrinks as N doubles (it did not, −2.98e-5 → −2.93e-5 relative, while the second touch kept the goal word)."""
+    shrinks as N doubles (it did not, −2.98e-5 → −2.93e-5 relative, while the second touch kept the goal word).
+
+    Slow (issue 17, item 9: 29 s, N = 400 and 800); the default keeps the plan of this scene against the reference
+    and its touch lemmas (test_touch_fixed_by_a_second_contact_beats_the_reference)."""
     ocp = pytest.importorskip("ocp")
     sc, p = two_touches
     gaps = []
