@@ -89,6 +89,20 @@ def test_the_bound_is_within_ten_times_the_gap():
         assert bound <= 10 * g, (case, N, bound / g)
 
 
+@pytest.mark.parametrize("k", [0, 1])
+def test_the_free_gap_is_the_exact_flows_end_error(k):
+    """Where the looseness comes from: without obstacles the gap is the RK4 error itself — the exact flow of the
+    grid control (ocp.rollout) ends ε from the goal with ε within 0.5–2× the gap (measured 0.9–1.1 at N = 10,
+    20, 40), while the bound's a-priori RK4 term 4·T(Δt/b)⁴/120 is ~1e4 times it. A bound built on the measured
+    ε (and the measured dip, which on single_disc is 1.2–2× the gap) could meet the 10× of the issue."""
+    q0, q1 = _free_pair(k)
+    d = float(mwr.free_distance(q0, q1, B))
+    for N in (10, 20):
+        res = ocp.solve_uniform(FREE, mwr.shortest_free_path(q0, q1, B), N=N)
+        eps = ocp.rollout(res, per_interval=16).end_error
+        assert 0.5 <= eps / (d - res.cost) <= 2.0, (k, N, eps, d - res.cost)
+
+
 def test_the_bound_of_a_free_solution_is_its_rk4_term():
     """Without obstacles only (ii) and IPOPT's share remain: 4·T(Δt/b)⁴/120 + 1e-8·J, recomputed here."""
     q0, q1 = _free_pair(0)
