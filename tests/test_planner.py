@@ -140,8 +140,7 @@ def test_the_through_edge_bound_never_exceeds_the_plan(plans, name):
     from mwr.graph.edges import Candidate, CandidatePool
     from mwr.planner import _through_bound
     p = plans[name]
-    if p.path is None:
-        return
+    assert p.path is not None, p.reason          # every shipped scene has a plan (no silent pass on a missing one)
     sc = scenes.load(name)
     g = p.graph
     cost, nodes = mwr.planner._shortest(g)
