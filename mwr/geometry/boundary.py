@@ -168,19 +168,18 @@ class GrownBoundary:
         """Arc length at parameter x of a smooth piece (θ; ψ on a charted piece)."""
         j = np.clip(np.searchsorted(p.panels, x, side="right") - 1, 0, len(p.panels) - 2)
         if p.chart is not None:
-            part = _gl_integral(p.chart.speed, p.panels[j], x)
-            return p.s0 + p.cum_h[j] + part + self.r * (p.chart.normal(x) - p.n0)
+            return self._chart_s_rate(p, x)[0]
         h = self.shape.support
         part = _gl_integral(h, p.panels[j], x)
         hd = self.shape.support_d
         return p.s0 + hd(x) - hd(p.n0) + p.cum_h[j] + part + self.r * (x - p.n0)
 
-    def _curve_rate(self, p: _Piece, x: np.ndarray) -> np.ndarray:
-        """ds/dx > 0: h + h'' + r in θ, or |p'(ψ)| (1 + r κ_O(ψ)) on a charted piece."""
-        if p.chart is not None:
-            _, speed, kappa = p.chart.rates(x)
-            return speed * (1.0 + self.r * kappa)
-        return self.shape.support(x) + self.shape.support_dd(x) + self.r
+    def _chart_s_rate(self, p: _Piece, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(s(ψ), ds/dψ) on a charted piece: s0 + ∫_lo^ψ |p'| + r (θ(ψ) − n0) and |p'| (1 + r κ_O)."""
+        j = np.clip(np.searchsorted(p.panels, x, side="right") - 1, 0, len(p.panels) - 2)
+        theta, speed, kappa = p.chart.rates(x)
+        s = p.s0 + p.cum_h[j] + _gl_integral(p.chart.speed, p.panels[j], x) + self.r * (theta - p.n0)
+        return s, speed * (1.0 + self.r * kappa)
 
     def _curve_theta(self, p: _Piece, s: np.ndarray) -> np.ndarray:
         """The parameter x(s) of a smooth piece (θ; ψ on a charted piece): bracketed Newton to 1e-13 in s."""
@@ -202,14 +201,22 @@ class GrownBoundary:
         t, lo, hi, s = (np.array(v, dtype=float).ravel() for v in (t, lo, hi, np.broadcast_to(s, shape)))
         for _ in range(100):
             tt = t[todo]
-            f = self._curve_s(p, tt) - s[todo]
+            if p.chart is not None:                  # s and its rate share the chart's evaluation
+                f, rate = self._chart_s_rate(p, tt)
+                f = f - s[todo]
+            else:
+                f = self._curve_s(p, tt) - s[todo]
             done = np.abs(f) <= tol
             if np.all(done):
                 break
             tt, f, idx = tt[~done], f[~done], todo[~done]
             lo[idx] = np.where(f < 0, tt, lo[idx])
             hi[idx] = np.where(f < 0, hi[idx], tt)
-            step = tt - f / self._curve_rate(p, tt)
+            if p.chart is not None:
+                rate = rate[~done]
+            else:
+                rate = self.shape.support(tt) + self.shape.support_dd(tt) + self.r
+            step = tt - f / rate
             t[idx] = np.where((step > lo[idx]) & (step < hi[idx]), step, 0.5 * (lo[idx] + hi[idx]))
             todo = idx
         return t.reshape(shape)

@@ -274,44 +274,51 @@ class PolarChart(Chart):
     hi: float = 2 * math.pi
 
     def _trig(self, psi):
+        """cos ψ, sin ψ, M = max(|cos|, |sin|), the scaled C = |cos|/M, S = |sin|/M, C^{p−2}, S^{p−2},
+        (N/M)^p = C^p + S^p ∈ [1, 2] and N/M (three powers in all)."""
         psi = np.asarray(psi, dtype=float)
         p = self.shape.exponent
         cp, sp = np.cos(psi), np.sin(psi)
         C, S = np.abs(cp), np.abs(sp)
         M = np.maximum(C, S)                      # ≥ 1/√2
         Cs, Ss = C / M, S / M
-        Np = Cs ** p + Ss ** p                    # (N/M)^p ∈ [1, 2]
-        return psi, cp, sp, M, Cs, Ss, Np
+        Cq, Sq = Cs ** (p - 2.0), Ss ** (p - 2.0)
+        Np = Cq * Cs * Cs + Sq * Ss * Ss
+        return psi, cp, sp, M, Cs, Ss, Cq, Sq, Np, Np ** (1.0 / p)
 
     def point(self, psi):
         a, c = self.shape.axes
         p = self.shape.exponent
-        _, cp, sp, M, _, _, Np = self._trig(psi)
-        N = M * Np ** (1.0 / p)
+        cp, sp = np.cos(psi), np.sin(psi)
+        M = np.maximum(np.abs(cp), np.abs(sp))
+        N = M * ((np.abs(cp) / M) ** p + (np.abs(sp) / M) ** p) ** (1.0 / p)
         X, Y = a * cp / N, c * sp / N
         ca, sa = math.cos(self.shape.angle), math.sin(self.shape.angle)
         x0, y0 = self.shape.center
         return np.stack([x0 + ca * X - sa * Y, y0 + sa * X + ca * Y], axis=-1)
 
+    def _velocity(self, cp, sp, M, Cq, Sq, Np, Nr):
+        """Frame velocity (a X', c Y'); N'/N = cos sin (S^{p−2} − C^{p−2}) / N^p in the scaled terms."""
+        a, c = self.shape.axes
+        m = cp * sp * (Sq - Cq) / (M * M * Np)
+        N = M * Nr
+        return a * (-sp - m * cp) / N, c * (cp - m * sp) / N
+
+    def speed(self, psi):
+        _, cp, sp, M, _, _, Cq, Sq, Np, Nr = self._trig(psi)
+        return np.hypot(*self._velocity(cp, sp, M, Cq, Sq, Np, Nr))
+
     def rates(self, psi):
         """(θ, |p'|, κ_O) from one evaluation of the trigonometric terms."""
         a, c = self.shape.axes
         p = self.shape.exponent
-        psi, cp, sp, M, Cs, Ss, Np = self._trig(psi)
-        N = M * Np ** (1.0 / p)
-        # N'/N = cos sin (S^{p−2} − C^{p−2}) / N^p, scaled by M: (Ss^{p−2} − Cs^{p−2}) / (M² Np)
-        m = cp * sp * (Ss ** (p - 2.0) - Cs ** (p - 2.0)) / (M * M * Np)
-        vx, vy = a * (-sp - m * cp) / N, c * (cp - m * sp) / N
-        speed = np.hypot(vx, vy)
-        gx = np.copysign(Cs ** (p - 1.0), cp) / a
-        gy = np.copysign(Ss ** (p - 1.0), sp) / c
-        theta = self.n0 + psi + _wrap(np.arctan2(gy, gx) - psi)
-        kappa = ((p - 1.0) * (Cs * Ss) ** (p - 2.0) * Np ** ((p + 1.0) / p)
-                 / (a * a * c * c * (Cs ** (2 * p - 2) / (a * a) + Ss ** (2 * p - 2) / (c * c)) ** 1.5))
+        psi, cp, sp, M, Cs, Ss, Cq, Sq, Np, Nr = self._trig(psi)
+        speed = np.hypot(*self._velocity(cp, sp, M, Cq, Sq, Np, Nr))
+        gx, gy = Cq * Cs / a, Sq * Ss / c                       # |∇F| components (scaled), C^{p−1}/a, S^{p−1}/c
+        theta = self.n0 + psi + _wrap(np.arctan2(np.copysign(gy, sp), np.copysign(gx, cp)) - psi)
+        g2 = gx * gx + gy * gy
+        kappa = (p - 1.0) * Cq * Sq * Np * Nr / (a * a * c * c * g2 * np.sqrt(g2))
         return theta, speed, kappa
-
-    def speed(self, psi):
-        return self.rates(psi)[1]
 
     def normal(self, psi):
         return self.rates(psi)[0]
