@@ -35,10 +35,11 @@ angle would jump over that stretch. So for p > 2 the boundary piece carries a
 :class:`PolarChart` — the polar angle ψ of the scaled point (x/a, y/c), a regular
 parameter with closed-form point, speed, normal angle and curvature — and
 :class:`~mwr.geometry.GrownBoundary` parametrises the grown boundary by ψ: arc length is
-continuous and exact (to its quadrature and Newton tolerances, ~1e-12) for every p,
-including the flat stretches. Only maps that start from a normal angle (the support
-point, ``s_at_normal``) still cannot resolve points inside the stretch: there the normal
-angle is the axis normal to rounding. A Minkowski sum with a superellipse summand is
+continuous and exact (to its quadrature and Newton tolerances, ~1e-12) for every p > 2,
+including the flat stretches, and ``nearest`` resolves them too (it refines the foot of
+the normal in ψ). Only maps that start from a normal angle (the support point,
+``s_at_normal``) still cannot resolve points inside the stretch: there the normal angle is
+the axis normal to rounding. A Minkowski sum with a superellipse summand is
 parametrised by the normal angle (its pieces carry no chart), with the same limitation.
 
 The signed distance max_θ (p·u − h) is found by bracketing and bisection
