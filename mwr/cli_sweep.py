@@ -92,12 +92,13 @@ def _sweep(args) -> int:
         raise InvalidInputError("--workers", "runs a local cluster; it excludes --scheduler")
     out = FsPath(args.out) if args.out else FsPath(FsPath(args.spec).stem + ".parquet")
     fmt = table_format(out, args.format)
-    before = read_table(out, fmt) if not args.no_resume and out.exists() else None
+    planned = []
     t0 = time.perf_counter()
     try:
         frame = sweep(args.spec, out, format=fmt, workers=args.workers, scheduler=args.scheduler,
                       resume=not args.no_resume, limit=args.limit, progress=None if not args.quiet else False,
-                      check_ocp=True if args.check_ocp else None, ompl=args.ompl)
+                      check_ocp=True if args.check_ocp else None, ompl=args.ompl,
+                      on_row=lambda row: planned.append(row["key"]))
     except KeyboardInterrupt:
         done = read_table(out, fmt)
         print(f"mwr: interrupted: {0 if done is None else len(done)} rows in {out}; run the same command again to "
@@ -107,7 +108,7 @@ def _sweep(args) -> int:
         print(f"mwr: error: cannot write {str(out)!r}: {exc.strerror or exc}", file=sys.stderr)
         return 1
     wall = time.perf_counter() - t0
-    new = len(frame) - (0 if before is None else len(before))
+    new = len(planned)
     if not args.quiet:
         counts = frame["status"].value_counts()
         statuses = ", ".join(f"{s} {int(counts[s])}" for s in ("optimal", "infeasible", "error") if s in counts)

@@ -273,10 +273,11 @@ def iter_task(task, skip=frozenset()) -> Iterator[dict]:
             continue
         row.update(zip(("start_x", "start_y", "start_theta"), start))
         row.update(zip(("goal_x", "goal_y", "goal_theta"), goal))
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.thread_time()
         try:
             plan = mwr_plan(scene, start, goal, cache=False, **options)
             row["time_plan"] = time.perf_counter() - t1
+            row["time_plan_cpu"] = time.thread_time() - c1        # CPU time: what a loaded machine does not stretch
             row.update(plan_row(plan, scene, start, goal))
         except Exception as exc:  # noqa: BLE001 -- a failing query is a row, never a failed sweep
             row.update(_error(exc), time_plan=time.perf_counter() - t1)

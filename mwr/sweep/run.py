@@ -34,6 +34,17 @@ def error_rows(task, skip, exc: BaseException, where: str = "worker") -> list[di
             for i in range(task.count) if task.key(i) not in skip]
 
 
+def _existing(output, fmt):
+    """The table already at ``output`` (None: no file), or a SweepSpecError if it is not a sweep table."""
+    try:
+        table = read_table(output, fmt)
+    except Exception as exc:  # noqa: BLE001 -- pyarrow's and pandas' errors for a file that is not a table
+        raise SweepSpecError("output", f"{str(output)!r} exists and cannot be read as a sweep table ({fmt}): "
+                                       f"{type(exc).__name__}: {' '.join(str(exc).split())}; move it away or "
+                                       f"pass resume=False (--no-resume) to replace it") from None
+    return table
+
+
 def _check_args(workers, scheduler, client, limit, checkpoint) -> None:
     if workers is not None and (not isinstance(workers, int) or isinstance(workers, bool) or workers < 0):
         raise SweepSpecError("workers", f"must be an integer ≥ 0 (0: in this process) or None, got {workers!r}")
@@ -153,7 +164,7 @@ def sweep(spec, output=None, *, format: str | None = None, workers: int | None =
     sp = load_spec(spec, check_ocp=check_ocp, ompl=ompl)
     _check_available(sp)
     fmt = table_format(output, format) if output is not None else None
-    existing = read_table(output, fmt) if output is not None and resume else None
+    existing = _existing(output, fmt) if output is not None and resume else None
     done = set(existing["key"]) if existing is not None else set()
     order = {k: i for i, k in enumerate(sp.keys)}
     todo = [(t, frozenset(k for k in t.keys if k in done)) for t in sp.tasks]

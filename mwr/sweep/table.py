@@ -37,7 +37,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("cert_max_tangent_error", _F), ("cert_max_lambda3", _F), ("cert_max_residual", _F), ("cert_max_abs_phi", _F),
     ("error_type", _S), ("message", _S),
     # where and how long
-    ("worker", _S), ("time_scene", _F), ("time_plan", _F), ("time_families", _F), ("time_polish", _F),
+    ("worker", _S), ("time_scene", _F), ("time_plan", _F), ("time_plan_cpu", _F), ("time_families", _F), ("time_polish", _F),
     ("time_restarts", _F), ("time_chain_search", _F), ("time_verify", _F), ("time_total", _F),
 )
 """The fixed columns in order; the optional checks add theirs after them (:func:`column_type`)."""
