@@ -295,7 +295,7 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
         return _plan(scene, q0, q1, **options)
     norm, centre, unit = frame
     out = _plan(norm, _to_frame(q0, centre, unit), _to_frame(q1, centre, unit), **options)
-    return _from_frame(out, scene, q0, q1, centre, unit)
+    return _from_frame(out, scene, norm, q0, q1, centre, unit)
 
 
 def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_expansions, cache: bool) -> Plan:
@@ -390,12 +390,13 @@ def _point_from_frame(p, centre, b: float):
     return (centre[0] + b * float(p[0]), centre[1] + b * float(p[1]))
 
 
-def _from_frame(out: Plan, scene: Scene, q0, q1, centre, b: float) -> Plan:
+def _from_frame(out: Plan, scene: Scene, norm: Scene, q0, q1, centre, b: float) -> Plan:
     """The plan of the normalised scene mapped back: path, cost, jump points and certificate costs.
 
-    ``graph`` and the certificate's ``chain`` stay in the normalised frame (recorded in
-    ``counts["frame"]`` as the unit b and the centre c: p = c + b·p'); the jump points'
-    ``free_piece`` is None (its costate is the normalised frame's).
+    ``graph`` is mapped too (:func:`_graph_from_frame`); the certificate's ``chain`` stays
+    in the normalised frame (recorded in ``counts["frame"]`` as the unit b and the centre
+    c: p = c + b·p'), and the jump points' ``free_piece`` is None (its costate is the
+    normalised frame's).
     """
     counts = {**out.counts, "frame": {"unit": b, "centre": centre}}
     if out.path is None:
@@ -425,7 +426,55 @@ def _from_frame(out: Plan, scene: Scene, q0, q1, centre, b: float) -> Plan:
         cert = replace(cert, families_cost=cert.families_cost * b, polished_cost=cert.polished_cost * b,
                        search_cost=cert.search_cost * b, final_cost=path.cost, bound=cert.bound * b,
                        max_lambda3=cert.max_lambda3 * b)
-    return Plan(out.status, path.cost, path, out.graph, tuple(jps), out.reason, out.timings, counts, cert)
+    graph = _graph_from_frame(out.graph, scene, norm, q0, q1, centre, b)
+    return Plan(out.status, path.cost, path, graph, tuple(jps), out.reason, out.timings, counts, cert)
+
+
+def _graph_from_frame(graph: nx.Graph, scene: Scene, norm: Scene, q0, q1, centre, b: float) -> nx.Graph:
+    """The normalised plan's graph mapped back: vertices re-located on the scene's boundaries, edge paths mapped.
+
+    Each vertex and each boundary piece's start becomes the nearest point of the scene's
+    ∂P_j to its mapped point (one batched ``nearest`` per obstacle); edge costs scale by b.
+    """
+    want: dict[int, dict] = {}                 # obstacle -> {normalised point: original arc length}
+    vertices = [x for x in graph.nodes if isinstance(x, Vertex)]
+    vpoint = {}
+    for j in {x.obstacle for x in vertices}:
+        mine = [x for x in vertices if x.obstacle == j]
+        pts = np.atleast_2d(norm.grown(j).point(np.array([x.s for x in mine])))
+        for x, p in zip(mine, pts):
+            vpoint[x] = (float(p[0]), float(p[1]))
+            want.setdefault(j, {})[vpoint[x]] = None
+    for _, _, data in graph.edges(data=True):
+        q = data["path"].junctions
+        for k, g in enumerate(data["path"].segments):
+            if isinstance(g, BoundarySegment):
+                want.setdefault(g.obstacle, {})[(float(q[k][0]), float(q[k][1]))] = None
+    for j, table in want.items():
+        keys = list(table)
+        s_orig, _ = scene.grown(j).nearest(np.array([_point_from_frame(p, centre, b) for p in keys]))
+        table.update(zip(keys, (float(v) for v in np.ravel(s_orig))))
+    node = {x: Vertex(x.obstacle, want[x.obstacle][vpoint[x]], x.c) if isinstance(x, Vertex) else x
+            for x in graph.nodes}
+    out = nx.Graph()
+    out.add_nodes_from(node.values())
+    for u, v, data in graph.edges(data=True):
+        path = data["path"]
+        q = path.junctions
+        segs = []
+        for k, g in enumerate(path.segments):
+            if isinstance(g, BoundarySegment):
+                s0 = want[g.obstacle][(float(q[k][0]), float(q[k][1]))]
+                segs.append(BoundarySegment(scene.grown(g.obstacle), s0, g.ds * b, g.heading_class, g.obstacle))
+            else:
+                segs.append(g.scaled(b))
+        tail = data["tail"]
+        x, y = _point_from_frame(path.start, centre, b)
+        start = {"I": q0, "G": q1}.get(tail, (x, y, float(path.start[2]))) if isinstance(tail, str) \
+            else (x, y, float(path.start[2]))
+        out.add_edge(node[u], node[v], cost=data["cost"] * b, family=data["family"],
+                     path=Path(tuple(start), tuple(segs), scene.robot.b), tail=node[tail])
+    return nx.freeze(out)
 
 
 def _check_grids(scene: Scene) -> None:
@@ -789,11 +838,13 @@ def _verify(path: Path, scene: Scene, goal) -> None:
     if gap > 1e-9 * (1 + max(abs(goal[0]), abs(goal[1]), path.cost)):      # rounding grows with the length too
         raise MwrError(f"internal: the planned path ends {gap:.3g} away from the goal")
     q = path.junctions
+    travelled = 0.0                      # rounding of a junction grows with the path's length before it
     for k, seg in enumerate(path.segments):
         if isinstance(seg, BoundarySegment):
             m = float(seg.boundary.signed_distance(np.array(q[k][:2])))
-            if abs(m) > 1e-9:
+            if abs(m) > 1e-9 * (1.0 + 1e-3 * travelled):
                 raise MwrError(f"internal: boundary segment {k} does not start on the boundary (m = {m:.3g})")
+        travelled += seg.cost(path.b)
     sub = [(q[k], s) for k, s in enumerate(path.segments) if isinstance(s, Segment)]
     if sub and scene.obstacles:
         res = batch_clearance(np.array([a for a, _ in sub]), [s.kind for _, s in sub],

@@ -841,12 +841,16 @@ def _scene_from_dict(d, src: str) -> Scene:
                          texts[0], texts[1], tuple(queries))
         except MwrError as exc:
             raise prefixed(exc, src) from None
-    if robot is not None:        # what parsed is still validated, with the file's obstacle indices
+    magnitudes = [] if robot is None else _magnitude_problems(robot, shapes)
+    errors += [InvalidSceneError(f"{src}: {m}") for m in magnitudes]
+    if robot is not None and not magnitudes:      # what parsed is still validated, with the file's indices
         r = robot.r
         errors += [InvalidSceneError(f"{src}: {m}") for m in overlap_problems(shapes, r)]
         for key, q in confs.items():
             if q is not None:
-                _collect(errors, _check_free, shapes, r, q, f"{src}: {key}")
+                q = _collect(errors, _validate.configuration, q, f"{src}: {key}")
+                if q is not None:
+                    _collect(errors, _check_free, shapes, r, q, f"{src}: {key}")
         for q in queries:
             if q.valid:
                 _collect(errors, _check_free, shapes, r, q.start, f"{src}: query {q.name!r}: start")

@@ -247,7 +247,7 @@ def _ends_at(path, goal, rel=1e-9):
     assert abs(math.remainder(e[2] - mwr._validate.heading(goal[2]), 2 * math.pi)) <= 1e-9
 
 
-@pytest.mark.parametrize("start_heading, goal_heading", [(1e9, 0.0), (0.0, -1e9), (-1e9, 1e9), (1e15, 0.0)])
+@pytest.mark.parametrize("start_heading, goal_heading", [(1e8, 0.0), (1e9, 0.0), (0.0, -1e9), (-1e9, 1e9), (1e15, 0.0)])
 def test_extreme_headings_plan(start_heading, goal_heading):
     scene = mwr.scenes.load("single_disc")
     start, goal = (-4.0, 0.0, start_heading), (4.0, 0.0, goal_heading)
@@ -419,6 +419,15 @@ def test_plans_are_invariant_under_motion_and_scaling(name, scale, angle, shift,
     assert _check_invariance(name, scale, angle, shift, turns).jump_points
 
 
+def test_scene_scaled_by_1e12():
+    base = mwr.scenes.load("single_disc")
+    big = base.scaled(1e12)                       # was "internal: the planned path ends 1.4e+13 away from the goal"
+    result = mwr.plan(big)
+    assert result.status == "optimal"
+    _ends_at(result.path, big.goal)
+    assert result.cost == pytest.approx(1e12 * mwr.plan(base).cost, rel=1e-9)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["single_disc", "two_discs", "polygons", "mixed_shapes"])
 @pytest.mark.parametrize("scale", [1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9])
@@ -470,3 +479,31 @@ def test_depth_of_json_text_skips_strings():
     assert _text_depth('{"a": "x\\\\\\"[[[", "b": [[{}]]}') == 4        # an escaped quote inside the string
     assert _text_depth('{"a": "]]]]]", "b": ' + "[" * 50 + "]" * 50 + "}") == 51
     assert _text_depth("[]") == 1 and _text_depth("3") == 0
+
+
+def test_graph_of_a_normalised_plan_is_in_the_scene_frame():
+    from mwr.graph.edges import Vertex
+
+    scene = mwr.scenes.load("two_discs").scaled(1e6).moved(0.4, (2e6, -1e6))
+    result = mwr.plan(scene)
+    assert result.counts["frame"]["unit"] == pytest.approx(0.5e6)
+    graph = result.graph
+    assert graph.number_of_edges() > 10
+
+    def pose(x):
+        if x == "I":
+            return np.array(scene.start)
+        if x == "G":
+            return np.array(scene.goal)
+        return np.asarray(scene.grown(x.obstacle).pose(x.s), dtype=float)
+
+    for u, v, data in graph.edges(data=True):
+        path = data["path"]
+        assert path.cost == pytest.approx(data["cost"], rel=1e-9)
+        tail = data["tail"]
+        head = v if tail == u else u
+        for x, q in ((tail, np.array(path.start)), (head, path.end)):
+            p = pose(x)
+            assert np.hypot(*(q[:2] - p[:2])) <= 1e-9 * 1e6, (x, q, p)
+            if isinstance(x, Vertex):                 # the tangent heading of class c, modulo 2π
+                assert abs(math.remainder(q[2] - p[2] - (0 if x.c > 0 else math.pi), 2 * math.pi)) <= 1e-6

@@ -24,7 +24,7 @@ def convex_polygon_vertices(vertices, name: str = "polygon") -> np.ndarray:
     """
     try:
         v = np.asarray(vertices, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InvalidShapeError(name, f"vertices must be numeric (x, y) pairs, got {vertices!r}") from exc
     if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
         raise InvalidShapeError(name, f"needs at least 3 vertices of shape (n, 2), got shape {v.shape}")
