@@ -279,3 +279,30 @@ def test_scheduler_address_and_ocp_columns(tmp_path):
     assert_same_rows(t, sweep(spec, workers=0, progress=False, check_ocp=True).reindex(columns=t.columns))
     assert t["ocp_status"].notna().all() and (t["ocp_gap"] > -t["ocp_bound"]).all()
     assert (t["ocp_found_cheaper"] == False).all()  # noqa: E712
+
+
+@pytest.mark.slow
+def test_killed_command_resumes_to_the_uninterrupted_table(in_process, tmp_path):
+    """``mwr sweep`` killed (SIGKILL) once its output holds some rows; run again, it ends with the whole table."""
+    import os
+    import signal
+    import time
+
+    spec = tmp_path / "forty.json"
+    spec.write_text(json.dumps(SPEC40))
+    out = tmp_path / "forty.parquet"
+    argv = [sys.executable, "-m", "mwr", "sweep", str(spec), "-o", str(out), "--workers", "0", "--quiet"]
+    proc = subprocess.Popen(argv, cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 300
+        while not out.exists() and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert proc.poll() is None, "the sweep ended before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    part = read_table(out)                     # written atomically: a complete table, whenever the kill came
+    assert 0 < len(part) < len(in_process)
+    assert list(part["key"]) == list(in_process["key"][:len(part)])
+    assert subprocess.run(argv, cwd=tmp_path).returncode == 0
+    assert_same_rows(read_table(out), in_process)
