@@ -11,7 +11,6 @@ file (discs and boxes on a grid), on 1000 identical discs (reported as overlappi
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import multiprocessing as mp
 import resource

@@ -20,6 +20,10 @@ Rules
   allowance of ``CONTACT_TOL``·max(r, |x|, |y|) = 1e-12·max(r, |x|, |y|) (relative, so
   the same for a scaled scene) lets points computed on ∂P_i pass; the planner uses the
   same rule;
+* every length and coordinate (b, r, the obstacles' bounding boxes, start and goal
+  positions) is 0 or of magnitude within [1e-100, 1e100] (``mwr._validate.MAX_MAGNITUDE``),
+  so that squares and products stay finite floats; headings may be any finite angle;
+* at most ``MAX_OBSTACLES`` = 100 000 obstacles;
 * ``bounds`` (xmin, ymin, xmax, ymax) are for drawing and samplers only, never walls;
   by default the union of the grown obstacles' bounding boxes and of the robot discs at
   start and goal, padded by max(r, 5 % of the larger side).
@@ -46,7 +50,12 @@ JSON schema (see :func:`load_scene`)::
      "queries": [{"name": "...", "start": [...], "goal": [...], "valid": true, "description": "..."}]}
 
 Only ``robot`` is required; ``obstacles`` defaults to none. Unknown fields are errors
-(they are usually typos).
+(they are usually typos), in obstacles too (the fields of each type are
+``mwr.geometry.registry.SHAPE_FIELDS``). A file must be UTF-8 text, nested at most
+``MAX_DEPTH`` = 32 levels, with integers that have a float value and strings without lone
+surrogates. Every rule broken is reported: the exception's ``problems`` lists them, one
+line each (``mwr validate`` prints them all), and its message is the first with a count of
+the others.
 """
 
 from __future__ import annotations
