@@ -169,7 +169,7 @@ def test_task_that_fails_on_a_worker_gives_error_rows(monkeypatch):
         return real(task, skip)
 
     monkeypatch.setattr(run, "run_task", flaky)
-    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as client:
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
         t = sweep(SMALL, client=client, progress=False)
     lost = t["scene_id"] == "random:seed=2,n_obstacles=1"
     assert len(t) == 12 and lost.sum() == 4
@@ -181,7 +181,7 @@ def test_task_that_fails_on_a_worker_gives_error_rows(monkeypatch):
 def test_option_sets_and_spec_errors(tmp_path):
     spec = {"scenes": ["single_disc"], "options": [{"resolution": None}, {"resolution": [1, 8], "max_expansions": 5}]}
     sp = load_spec(spec)
-    assert [t.options_id for t in sp.tasks] == ["res=off,slack=0.0,max_expansions=200",
+    assert len(sp.tasks) == 1 and [oid for oid, _ in sp.tasks[0].options] == ["res=off,slack=0.0,max_expansions=200",
                                                 "res=1x8,slack=0.0,max_expansions=5"]
     t = sweep(spec, workers=0, progress=False)
     assert list(t["resolution_samples"].isna()) == [True, False] and list(t["max_expansions"]) == [200, 5]
@@ -274,7 +274,7 @@ def test_scheduler_address_and_ocp_columns(tmp_path):
     from dask.distributed import LocalCluster
 
     spec = {"scenes": [{"random": {"seed": [0, 2], "n_obstacles": 1}}]}
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         t = sweep(spec, tmp_path / "o.parquet", scheduler=cluster.scheduler_address, check_ocp=True, progress=False)
     assert_same_rows(t, sweep(spec, workers=0, progress=False, check_ocp=True).reindex(columns=t.columns))
     assert t["ocp_status"].notna().all() and (t["ocp_gap"] > -t["ocp_bound"]).all()

@@ -242,15 +242,13 @@ def _ompl_columns(plan, scene, start, goal, budgets, planner: str) -> dict:
 
 
 def iter_task(task, skip=frozenset()) -> Iterator[dict]:
-    """The rows of ``task`` whose keys are not in ``skip``, one per query, in query order (module docstring)."""
+    """The rows of ``task`` whose keys are not in ``skip``, option sets × queries in order (module docstring)."""
     from ..planner import build_graph, plan as mwr_plan
 
-    worker = f"{socket.gethostname()}:{os.getpid()}"
-    todo = [i for i in range(task.count) if task.key(i) not in skip]
+    todo = [(oid, opts, i) for oid, opts, i in task.rows if task.key(oid, i) not in skip]
     if not todo:
         return
-    base = {"scene_id": task.scene_id, "options_id": task.options_id, **task.params,
-            **_option_columns(task.options), "worker": worker}
+    base = {"scene_id": task.scene_id, **task.params, "worker": f"{socket.gethostname()}:{os.getpid()}"}
     t0 = time.perf_counter()
     try:
         scene = build_scene(task.source, task.scene_id)
@@ -259,15 +257,15 @@ def iter_task(task, skip=frozenset()) -> Iterator[dict]:
     except Exception as exc:  # noqa: BLE001 -- a scene that cannot be built gives error rows
         err = _error(exc)
         err["message"] = "scene: " + err["message"]
-        for i in todo:
-            yield {"key": task.key(i), **base, "query": i, **err}
+        for oid, opts, i in todo:
+            yield {"key": task.key(oid, i), **base, "options_id": oid, **_option_columns(opts), "query": i, **err}
         return
     base.update(_scene_columns(scene), time_scene=time.perf_counter() - t0)
-    options = _options(task.options)
     checks = task.checks
-    for i in todo:
+    for oid, opts, i in todo:
         label, start, goal, msg = queries[i]
-        row = {"key": task.key(i), **base, "query": i, "query_set": label}
+        row = {"key": task.key(oid, i), **base, "options_id": oid, **_option_columns(opts), "query": i,
+               "query_set": label}
         if msg:
             yield {**row, "status": "error", "error_type": "QueryError", "message": msg}
             continue
@@ -275,7 +273,7 @@ def iter_task(task, skip=frozenset()) -> Iterator[dict]:
         row.update(zip(("goal_x", "goal_y", "goal_theta"), goal))
         t1, c1 = time.perf_counter(), time.thread_time()
         try:
-            plan = mwr_plan(scene, start, goal, cache=False, **options)
+            plan = mwr_plan(scene, start, goal, cache=False, **_options(opts))
             row["time_plan"] = time.perf_counter() - t1
             row["time_plan_cpu"] = time.thread_time() - c1        # CPU time: what a loaded machine does not stretch
             row.update(plan_row(plan, scene, start, goal))

@@ -1,7 +1,7 @@
 """Running a sweep: in-process, on a local Dask cluster, or on any Dask cluster; resumable; one table.
 
-:func:`sweep` expands the spec (:mod:`mwr.sweep.spec`) into tasks, one per scene and
-option set, drops the rows whose keys are already in the output file, and runs the
+:func:`sweep` expands the spec (:mod:`mwr.sweep.spec`) into tasks, one per scene (its
+queries under every option set), drops the rows whose keys are already in the output file, and runs the
 tasks: in this process one after the other (``workers=0``), or as Dask futures
 (:func:`mwr.sweep.rows.run_task`) on a ``dask.distributed.LocalCluster`` of ``workers``
 single-threaded processes (default: one per core), on the scheduler at ``scheduler``,
@@ -29,9 +29,9 @@ __all__ = ["sweep", "local_cluster", "error_rows"]
 def error_rows(task, skip, exc: BaseException, where: str = "worker") -> list[dict]:
     """Rows with status "error" for the queries of ``task`` not in ``skip`` (a task that did not come back)."""
     msg = f"{where}: {type(exc).__name__}: {' '.join(str(exc).split())}"
-    return [{"key": task.key(i), "scene_id": task.scene_id, "options_id": task.options_id, **task.params,
-             "query": i, "status": "error", "error_type": type(exc).__name__, "message": msg}
-            for i in range(task.count) if task.key(i) not in skip]
+    return [{"key": task.key(oid, i), "scene_id": task.scene_id, "options_id": oid, **task.params, "query": i,
+             "status": "error", "error_type": type(exc).__name__, "message": msg}
+            for oid, _, i in task.rows if task.key(oid, i) not in skip]
 
 
 def _existing(output, fmt):
@@ -110,7 +110,7 @@ def local_cluster(workers: int | None = None, *, ompl: bool = False):
 
     n = workers or os.cpu_count() or 1
     with dask.config.set({"distributed.worker.daemon": not ompl}):
-        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        return LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                             silence_logs=logging.ERROR)
 
 
@@ -168,8 +168,8 @@ def sweep(spec, output=None, *, format: str | None = None, workers: int | None =
     done = set(existing["key"]) if existing is not None else set()
     order = {k: i for i, k in enumerate(sp.keys)}
     todo = [(t, frozenset(k for k in t.keys if k in done)) for t in sp.tasks]
-    todo = [(t, skip) for t, skip in todo if len(skip) < t.count]
-    total = sum(t.count - len(skip) for t, skip in todo)
+    todo = [(t, skip) for t, skip in todo if len(skip) < t.size]
+    total = sum(t.size - len(skip) for t, skip in todo)
     if limit is not None:
         total = min(total, limit)
     if progress is None:

@@ -66,12 +66,14 @@ class SweepSpecError(InvalidInputError):
 
 @dataclass(frozen=True)
 class Task:
-    """The queries of one scene under one option set: the unit of work a worker runs (plain data, picklable).
+    """The queries of one scene under every option set: the unit of work a worker runs (plain data, picklable).
 
     ``source`` is the scene's recipe (``{"random": {...}}``, ``{"file": path}``, …) with
     every parameter fixed; ``queries`` the query sets; ``count`` the number of queries;
-    ``options`` the :func:`mwr.plan` keywords as JSON values; ``checks`` the OCP and OMPL
-    settings; ``params`` the recipe's parameters as row columns.
+    ``options`` the option sets as (id, :func:`mwr.plan` keywords as JSON values);
+    ``checks`` the OCP and OMPL settings; ``params`` the recipe's parameters as row
+    columns. Its rows are the option sets × the queries, in that order; the scene and its
+    graph are built once for all of them.
     """
 
     scene_id: str
@@ -79,21 +81,29 @@ class Task:
     params: dict
     queries: tuple
     count: int
-    options_id: str
-    options: dict
+    options: tuple
     checks: dict = field(default_factory=dict)
 
-    def key(self, index: int) -> str:
-        return f"{self.scene_id}|{self.options_id}|q{index}"
+    def key(self, options_id: str, index: int) -> str:
+        return f"{self.scene_id}|{options_id}|q{index}"
+
+    @property
+    def rows(self) -> list[tuple[str, dict, int]]:
+        """(option set id, options, query index) of every row, in order."""
+        return [(oid, opts, i) for oid, opts in self.options for i in range(self.count)]
 
     @property
     def keys(self) -> list[str]:
-        return [self.key(i) for i in range(self.count)]
+        return [self.key(oid, i) for oid, _, i in self.rows]
+
+    @property
+    def size(self) -> int:
+        return self.count * len(self.options)
 
 
 @dataclass(frozen=True)
 class Spec:
-    """A checked spec: its tasks in order (scenes outer, option sets inner) and its name."""
+    """A checked spec: its tasks (one per scene) in order, its name and the optional checks."""
 
     name: str
     tasks: tuple[Task, ...]
@@ -105,7 +115,7 @@ class Spec:
         return [k for t in self.tasks for k in t.keys]
 
     def __len__(self) -> int:
-        return sum(t.count for t in self.tasks)
+        return sum(t.size for t in self.tasks)
 
 
 def _fail(where: str, rule: str):
@@ -367,6 +377,5 @@ def load_spec(spec, *, check_ocp=None, ompl=None) -> Spec:
     if not isinstance(name, str):
         _fail("name", f"must be a string, got {name!r}")
     checks = {"ocp": ocp, "ompl": budgets, "ompl_planner": planner}
-    tasks = tuple(Task(sid, recipe, params, queries, count, oid, opts, checks)
-                  for sid, recipe, params in entries for oid, opts in options)
+    tasks = tuple(Task(sid, recipe, params, queries, count, tuple(options), checks) for sid, recipe, params in entries)
     return Spec(name, tasks, ocp, budgets)
