@@ -15,7 +15,8 @@ A spec is a JSON object (a file or a Python dict)::
      "ompl": [0.5, 2.0]}
 
 * ``scenes`` (required): each entry gives one scene or, for the generators, one scene per
-  point of the product of its list-valued parameters (``random``: the arguments of
+  point of the product of its list-valued parameters. Scene files are read by the worker
+  that plans the scene (on a cluster, the path must be visible there) (``random``: the arguments of
   :func:`mwr.scenes.generate.random_scene` — ``seed``, ``n_obstacles``, ``b``, ``r``,
   ``density``, ``margin`` and ``kinds``, a string such as ``"disc+polygon"`` or
   ``"all"``; ``adversarial``: ``seed`` and ``kind`` of
@@ -28,12 +29,15 @@ A spec is a JSON object (a file or a Python dict)::
 * ``options`` (default ``{}``): one option set or a list of them, the keyword arguments
   ``resolution`` (``[samples_per_b, headings]`` or null), ``slack`` and
   ``max_expansions`` of :func:`mwr.plan` (whose defaults fill what is omitted).
-* ``check_ocp``: false, true, or ``{"N": [200], "phase": true}`` (arguments of
-  :func:`ocp.crosscheck`); ``ompl``: a budget in seconds or a list of them, and
+* ``check_ocp``: false, true, or ``{"N": [200], "phase": true, "time_factor": 1.25}``
+  (arguments of :func:`ocp.crosscheck`; by default one grid of N = 200 and the phase
+  OCP, without the PMP report): columns ``ocp_cost``, ``ocp_gap`` (relative, at the finest
+  N), ``ocp_bound`` (its discretisation bound, relative), ``ocp_phase_gap``,
+  ``ocp_found_cheaper``; ``ompl``: a budget in seconds or a list of them, and
   ``ompl_planner`` (default ``"InformedRRTstar"``).
 
 Every row has a stable key ``scene id|option set|q<index>`` (e.g.
-``random:seed=0,n_obstacles=2|res=2x16,slack=0,max_expansions=200|q3``), by which an
+``random:seed=0,n_obstacles=2|res=2x16,slack=0.0,max_expansions=200|q3``), by which an
 interrupted sweep is resumed. A spec that breaks these rules raises
 :class:`SweepSpecError` before anything runs; a scene that cannot be built (a missing
 file, overlapping obstacles) is not a spec error: its rows carry the error.
