@@ -113,5 +113,6 @@ def _sweep(args) -> int:
         counts = frame["status"].value_counts()
         statuses = ", ".join(f"{s} {int(counts[s])}" for s in ("optimal", "infeasible", "error") if s in counts)
         rate = f", {new / wall:.3g} queries/s" if new and wall > 0 else ""
-        print(f"sweep: {len(frame)} rows ({new} new) in {out}: {statuses or 'none'}; {wall:.1f} s{rate}")
+        print(f"sweep: {len(frame)} row{'s' if len(frame) != 1 else ''} ({new} new) in {out}: "
+              f"{statuses or 'none'}; {wall:.1f} s{rate}")
     return 0
