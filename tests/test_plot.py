@@ -97,7 +97,7 @@ def test_unknown_family_gets_a_stable_colour():
     assert not set(names) & set(plot.FAMILY_COLORS)
     here = [plot.family_color(n) for n in names]
     code = f"from mwr import plot; print(' '.join(plot.family_color(n) for n in {names!r}))"
-    for seed in ("1", "2"):
+    for seed in ("1",):              # this process has a random hash seed: one other fixed seed suffices
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                              env={**__import__("os").environ, "PYTHONHASHSEED": seed, "MPLBACKEND": "Agg"})
         assert out.stdout.split() == here

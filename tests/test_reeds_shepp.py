@@ -38,8 +38,11 @@ def test_distance_agrees_with_ompl(batch, ompl_distance):
     assert err.max() <= 1e-9
 
 
-def test_shortest_path_reaches_goal_exactly(batch):
-    q0, q1, b = batch
+# issue 17, item 9: the per-pair loops below check 5 000 pairs (and 500 candidate sets) by default, all 20 000
+# (and 1 500) under -m slow; the OMPL comparison above keeps all 20 000 in the default run (it is vectorised)
+@pytest.mark.parametrize("n", [5_000, pytest.param(N_OMPL, marks=pytest.mark.slow)])
+def test_shortest_path_reaches_goal_exactly(batch, n):
+    q0, q1, b = (a[:n] for a in batch)
     worst_pos = worst_th = worst_cost = 0.0
     for a, c, bb in zip(q0, q1, b):
         p = mwr.shortest_free_path(a, c, bb)
@@ -77,10 +80,12 @@ def test_scalar_and_batch_backends_agree():
     assert np.max(np.abs(batch - scalar) / (1 + scalar)) <= 1e-13
 
 
-def test_every_candidate_is_a_genuine_path():
+@pytest.mark.parametrize("n", [500, pytest.param(1500, marks=pytest.mark.slow)])
+def test_every_candidate_is_a_genuine_path(n):
     """The sign filter of the RS formulas is dropped (module docstring): every candidate must reach q1."""
     rng = np.random.default_rng(12)
     q0, q1 = random_pairs(rng, 1500, 1.0)
+    q0, q1 = q0[:n], q1[:n]
     counts = []
     for a, c in zip(q0, q1):
         cands = mwr.free_paths(a, c, 1.0)
