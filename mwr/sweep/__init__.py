@@ -23,5 +23,6 @@ from .run import local_cluster, sweep
 from .spec import SweepSpecError, load_spec
 from .table import COLUMNS, is_volatile, read_table, write_table
 
-__all__ = ["sweep", "local_cluster", "load_spec", "SweepSpecError", "COLUMNS", "is_volatile", "read_table", "write_table",
+__all__ = ["sweep", "local_cluster", "load_spec", "SweepSpecError", "COLUMNS", "is_volatile", "read_table",
+           "write_table",
            "plan_row", "run_task"]

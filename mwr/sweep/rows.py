@@ -218,8 +218,9 @@ def _ompl_columns(plan, scene, start, goal, budgets, planner: str) -> dict:
     out = {}
     try:
         if multiprocessing.current_process().daemon:
-            raise RuntimeError("OMPL runs in a child process, which this daemonic Dask worker cannot start: make "
-                               "the cluster with distributed.worker.daemon = False (mwr.sweep.local_cluster(ompl=True))")
+            raise RuntimeError("OMPL runs in a child process, which this daemonic Dask worker cannot start: "
+                               "make the cluster with distributed.worker.daemon = False "
+                               "(mwr.sweep.local_cluster(ompl=True))")
         peer = ompl_peer()
         query = scene.with_start_goal(start, goal)
     except Exception as exc:  # noqa: BLE001

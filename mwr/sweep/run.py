@@ -1,14 +1,14 @@
 """Running a sweep: in-process, on a local Dask cluster, or on any Dask cluster; resumable; one table.
 
 :func:`sweep` expands the spec (:mod:`mwr.sweep.spec`) into tasks, one per scene (its
-queries under every option set), drops the rows whose keys are already in the output file, and runs the
-tasks: in this process one after the other (``workers=0``), or as Dask futures
-(:func:`mwr.sweep.rows.run_task`) on a ``dask.distributed.LocalCluster`` of ``workers``
-single-threaded processes (default: one per core), on the scheduler at ``scheduler``,
-or on a given ``client``. Every task builds its scene and the scene's graph once, on
-the worker that plans its queries. Rows are written to the output as they arrive
-(at most every ``checkpoint`` seconds, and at the end, also when interrupted), so a
-sweep stopped at any point resumes where it stopped.
+queries under every option set), drops the rows whose keys are already in the output
+file, and runs the tasks: in this process one after the other (``workers=0``), or as
+Dask futures (:func:`mwr.sweep.rows.run_task`) on a ``dask.distributed.LocalCluster`` of
+``workers`` single-threaded processes (default: one per core), on the scheduler at
+``scheduler``, or on a given ``client``. Every task builds its scene and the scene's
+graph once, on the worker that plans its queries. Rows are written to the output as
+they arrive (at most every ``checkpoint`` seconds, and at the end, also when
+interrupted), so a sweep stopped at any point resumes where it stopped.
 """
 
 from __future__ import annotations

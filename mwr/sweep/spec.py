@@ -295,7 +295,8 @@ def _option_sets(value) -> list[tuple[str, dict]]:
         res = o.get("resolution", [2, 16])
         if res is not None and (not isinstance(res, (list, tuple)) or len(res) != 2 or not all(
                 isinstance(v, int) and not isinstance(v, bool) for v in res) or res[0] < 1 or res[1] < 0):
-            _fail(f"{where}.resolution", f"must be [samples_per_b ≥ 1, headings ≥ 0] (integers) or null, got {res!r}")
+            _fail(f"{where}.resolution",
+                  f"must be [samples_per_b ≥ 1, headings ≥ 0] (integers) or null, got {res!r}")
         slack = o.get("slack", 0.0)
         if not isinstance(slack, (int, float)) or isinstance(slack, bool) or not (math.isfinite(slack) and slack >= 0):
             _fail(f"{where}.slack", f"must be a finite number ≥ 0, got {slack!r}")

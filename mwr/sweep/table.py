@@ -12,8 +12,8 @@ from __future__ import annotations
 import os
 import pathlib
 
-__all__ = ["COLUMNS", "check_columns", "is_volatile", "column_type", "schema", "to_frame", "combine", "records", "read_table", "write_table",
-           "table_format"]
+__all__ = ["COLUMNS", "check_columns", "is_volatile", "column_type", "schema", "to_frame", "combine", "records",
+           "read_table", "write_table", "table_format"]
 
 _S, _F, _I, _B = "string", "float64", "int64", "bool"
 
@@ -37,7 +37,8 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("cert_max_tangent_error", _F), ("cert_max_lambda3", _F), ("cert_max_residual", _F), ("cert_max_abs_phi", _F),
     ("error_type", _S), ("message", _S),
     # where and how long
-    ("worker", _S), ("time_scene", _F), ("time_plan", _F), ("time_plan_cpu", _F), ("time_families", _F), ("time_polish", _F),
+    ("worker", _S), ("time_scene", _F), ("time_plan", _F), ("time_plan_cpu", _F), ("time_families", _F),
+    ("time_polish", _F),
     ("time_restarts", _F), ("time_chain_search", _F), ("time_verify", _F), ("time_total", _F),
 )
 """The fixed columns in order; the optional checks add theirs after them (:func:`column_type`)."""
