@@ -38,8 +38,7 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("error_type", _S), ("message", _S),
     # where and how long
     ("worker", _S), ("time_scene", _F), ("time_plan", _F), ("time_plan_cpu", _F), ("time_families", _F),
-    ("time_polish", _F),
-    ("time_restarts", _F), ("time_chain_search", _F), ("time_verify", _F), ("time_total", _F),
+    ("time_polish", _F), ("time_restarts", _F), ("time_chain_search", _F), ("time_verify", _F), ("time_total", _F),
 )
 """The fixed columns in order; the optional checks add theirs after them (:func:`column_type`)."""
 
