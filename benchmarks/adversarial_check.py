@@ -6,7 +6,7 @@ seeded from it (N = 300, horizon 1.5× the duration) with its discretisation bou
 reference planner at levels 1 and 2. A line is flagged ``OCP<`` where the OCP is cheaper than
 the plan by more than its bound, ``REF<`` where a reference is below the plan − 1e-9.
 The same checks as ``pytest -m slow tests/test_adversarial.py``, with the figures printed.
-Run: ``python benchmarks/adversarial_check.py [--n 300] [--first 0] [--no-reference] [--no-ocp]``.
+Run: ``python benchmarks/adversarial_check.py [--n 300] [--first 0] [--no-reference] [--no-ocp] [--thorough]``.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ def main() -> None:
     ap.add_argument("--first", type=int, default=0)
     ap.add_argument("--no-ocp", action="store_true")
     ap.add_argument("--no-reference", action="store_true")
+    ap.add_argument("--thorough", action="store_true", help="plan with mwr.plan(..., thorough=True)")
     args = ap.parse_args()
     if not args.no_ocp:
         import ocp
@@ -33,7 +34,7 @@ def main() -> None:
     for seed in range(args.first, args.first + args.n):
         sc = adversarial_scene(seed)
         t = time.perf_counter()
-        p = mwr.plan(sc, cache=False)
+        p = mwr.plan(sc, cache=False, thorough=args.thorough)
         tp = time.perf_counter() - t
         c = p.certificate
         line = (f"{seed:4d} {sc.name:28s} plan {p.cost:.9f} families {c.families_cost:.9f} ({c.source}) "

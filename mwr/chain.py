@@ -11,9 +11,21 @@ and collision-free. An event is
   tangent there; parameter s;
 * ``"rotation"`` — arrive at γ(s) with heading θ_a, rotate in place to θ_b (cost
   b|θ_b − θ_a|; a disc rotating in place never collides), leave; parameters
-  (s, θ_a, θ_b). A cusp at a contact is a rotation with θ_a = θ_b.
+  (s, θ_a, θ_b). A cusp at a contact is a rotation with θ_a = θ_b. Either heading may be
+  *pinned* to a tangent of ∂P_j at γ(s) (``pin_a``, ``pin_b`` = ±1, the heading class):
+  the free piece then arrives (or leaves) tangentially, and the pinned heading is no
+  longer a parameter. Pinning is how a constraint that is active at the optimum — the
+  arriving piece grazing ∂P_j at the contact — becomes part of the combinatorics
+  (:mod:`mwr.refine`).
 
-A chain's cost is the sum of the events' costs and the RS distances of its free pieces,
+A free piece is, by default, an obstacle-free optimum (its cost the RS distance); a
+chain may instead fix the RS word of a piece (``Chain.words``: an index into
+:data:`mwr.reeds_shepp.CANDIDATES` per piece, −1 for the shortest). A free piece of an
+optimal path need only be a *local* optimum in C_free: where the shortest word between
+its ends enters an obstacle (e.g. backs into the contact it arrives at), the optimal
+path uses another extremal word, whose cost is then that word's closed-form cost.
+
+A chain's cost is the sum of the events' costs and the costs of its free pieces,
 so it is a function of the events' continuous parameters once its combinatorics (which
 boundaries, which kinds, in which order) is fixed; :mod:`mwr.polish` minimises it.
 :meth:`Chain.from_path` reads any planned path as a chain and :meth:`Chain.path` turns a
@@ -33,7 +45,7 @@ from .collision import FREE_TOL, batch_clearance
 from .errors import InvalidInputError
 from .loose import loose_paths
 from .path import Path, Segment
-from .reeds_shepp import free_distance, free_paths
+from .reeds_shepp import CANDIDATES, candidate_costs, candidate_paths, free_distance, free_paths
 
 __all__ = ["ContactEvent", "Chain", "segments_free", "free_piece_candidates"]
 
@@ -52,12 +64,17 @@ class ContactEvent:
     heading_class: int = 1            # arc, touch: +1 on the CCW tangent, −1 on its opposite
     theta_a: float = math.nan         # rotation: heading on arrival (unwrapped)
     theta_b: float = math.nan         # rotation: heading on departure; θ_b − θ_a is the rotation
+    pin_a: int = 0                    # rotation: 0 (θ_a free) or ±1 (θ_a on that tangent class at s)
+    pin_b: int = 0
 
     def __post_init__(self):
         if self.kind not in ("arc", "touch", "rotation"):
             raise InvalidInputError("kind", f"must be 'arc', 'touch' or 'rotation', got {self.kind!r}")
         if self.kind != "rotation" and self.heading_class not in (1, -1):
             raise InvalidInputError("heading_class", f"must be +1 or -1, got {self.heading_class!r}")
+        if self.pin_a not in (0, 1, -1) or self.pin_b not in (0, 1, -1) or (
+                self.kind != "rotation" and (self.pin_a or self.pin_b)):
+            raise InvalidInputError("pin_a/pin_b", "must be 0, +1 or -1, and only on a rotation")
 
     # --- the event's continuous parameters (what mwr.polish varies) ---------------------
     @property
@@ -66,15 +83,30 @@ class ContactEvent:
             return (self.s, self.s + self.ds)
         if self.kind == "touch":
             return (self.s,)
-        return (self.s, self.theta_a, self.theta_b)
+        return (self.s,) + ((self.theta_a,) if not self.pin_a else ()) + ((self.theta_b,) if not self.pin_b else ())
 
-    def with_params(self, x) -> "ContactEvent":
+    def with_params(self, x, boundary=None) -> "ContactEvent":
+        """The event with new parameters (a rotation with a pinned heading needs its ``boundary``)."""
         x = [float(v) for v in x]
         if self.kind == "arc":
             return replace(self, s=x[0], ds=x[1] - x[0])
         if self.kind == "touch":
             return replace(self, s=x[0])
-        return replace(self, s=x[0], theta_a=x[1], theta_b=x[2])
+        rest = iter(x[1:])
+        ta = next(rest) if not self.pin_a else self.theta_a
+        tb = next(rest) if not self.pin_b else self.theta_b
+        if self.pin_a or self.pin_b:
+            tangent = float(boundary.heading(x[0]))
+            if self.pin_a:
+                ta = _near(tangent + (0.0 if self.pin_a == 1 else math.pi), self.theta_a)
+            if self.pin_b:
+                tb = _near(tangent + (0.0 if self.pin_b == 1 else math.pi), self.theta_b)
+        return replace(self, s=x[0], theta_a=ta, theta_b=tb)
+
+    def pinned(self, pin_a: int, pin_b: int, boundary) -> "ContactEvent":
+        """This rotation with its headings pinned to the given tangent classes (0: free, as they are)."""
+        return replace(self, pin_a=pin_a, pin_b=pin_b).with_params(self.params[:1] + tuple(
+            v for v, p in ((self.theta_a, pin_a), (self.theta_b, pin_b)) if not p), boundary)
 
     def cost(self, b: float) -> float:
         if self.kind == "rotation":
@@ -119,6 +151,10 @@ class Chain:
     start: tuple[float, float, float]
     goal: tuple[float, float, float]
     events: tuple[ContactEvent, ...]
+    words: tuple[int, ...] = ()       # per free piece: a CANDIDATES index, −1 the shortest word (() = all −1)
+
+    def word_of(self, i: int) -> int:
+        return self.words[i] if self.words else -1
 
     def ends(self, scene) -> list[tuple[tuple, tuple]]:
         """The free pieces' (from, to) configurations, start to goal (len(events) + 1 of them)."""
@@ -133,18 +169,20 @@ class Chain:
         """Σ RS distances of the free pieces + Σ event costs (the chain's exact cost as a function of its parameters)."""
         b = scene.robot.b
         pairs = self.ends(scene)
-        d = free_distance(np.array([p for p, _ in pairs], dtype=float), np.array([q for _, q in pairs], dtype=float), b)
+        d = piece_costs(np.array([p for p, _ in pairs], dtype=float), np.array([q for _, q in pairs], dtype=float), b,
+                        np.array([self.word_of(i) for i in range(len(pairs))]))
         return float(np.sum(d)) + sum(ev.cost(b) for ev in self.events)
 
     @property
     def params(self) -> np.ndarray:
         return np.array([v for ev in self.events for v in ev.params], dtype=float)
 
-    def with_params(self, x) -> "Chain":
+    def with_params(self, x, scene=None) -> "Chain":
+        """The chain with new event parameters (``scene`` is needed where a rotation has a pinned heading)."""
         out, i = [], 0
         for ev in self.events:
             n = len(ev.params)
-            out.append(ev.with_params(x[i:i + n]))
+            out.append(ev.with_params(x[i:i + n], scene.grown(ev.obstacle) if scene is not None else None))
             i += n
         return replace(self, events=tuple(out))
 
@@ -161,7 +199,13 @@ class Chain:
         equals the RS distance (to 1e-9 relative), then the loose paths of that cost.
         """
         b = scene.robot.b
-        pieces = [free_piece_candidates(p, q, b, exhaustive=exhaustive) for p, q in self.ends(scene)]
+        ends = self.ends(scene)
+        fixed = [i for i in range(len(ends)) if self.word_of(i) >= 0]
+        own = candidate_paths(np.array([ends[i][0] for i in fixed]), np.array([ends[i][1] for i in fixed]), b,
+                              np.array([self.word_of(i) for i in fixed], dtype=int)) if fixed else []
+        own = dict(zip(fixed, own))
+        pieces = [([own[i].simplified(tol=0.0)] if own[i] is not None else []) if i in own
+                  else free_piece_candidates(p, q, b, exhaustive=exhaustive) for i, (p, q) in enumerate(ends)]
         flat = [c for cs in pieces for c in cs]
         ok = segments_free(flat, scene)
         chosen, i = [], 0
@@ -196,11 +240,13 @@ class Chain:
         q = path.junctions
         segs = path.segments
         events: list[ContactEvent] = []
+        pieces: list[list] = [[]]                # each free piece's (start, segment) list
         after_event = True                       # q[0] is the start, not a contact
         for k, seg in enumerate(segs):
             if isinstance(seg, BoundarySegment):
                 j = seg.obstacle if seg.obstacle is not None else scene.nearest_boundary(q[k])[0]
                 events.append(ContactEvent("arc", int(j), float(seg.s0), float(seg.ds), int(seg.heading_class)))
+                pieces.append([])
                 after_event = True
                 continue
             if seg.kind == "P" and scene.obstacles:
@@ -209,17 +255,64 @@ class Chain:
                     s = float(scene.grown(j).nearest(np.array(q[k][:2]))[0])
                     events.append(ContactEvent("rotation", j, s, theta_a=float(q[k][2]),
                                                theta_b=float(q[k][2] + seg.amount)))
+                    pieces.append([])
                     after_event = True
                     continue
             if not after_event:
                 ev = _junction_event(q[k], scene)
                 if ev is not None:
                     events.append(ev)
+                    pieces.append([])
+            pieces[-1].append((q[k], seg))
             after_event = False
-        return cls(tuple(float(v) for v in path.start), tuple(float(v) for v in q[-1]), tuple(events))
+        words = tuple(_word_index(piece, path.b) for piece in pieces)
+        return cls(tuple(float(v) for v in path.start), tuple(float(v) for v in q[-1]), tuple(events),
+                   words if any(w >= 0 for w in words) else ())
 
     def __str__(self) -> str:
         return "I → " + " → ".join(str(ev) for ev in self.events) + (" → " if self.events else "") + "G"
+
+
+def piece_costs(frm: np.ndarray, to: np.ndarray, b: float, words: np.ndarray) -> np.ndarray:
+    """Cost of each free piece: the RS distance for word −1, that candidate's cost otherwise (inf where absent)."""
+    if not np.any(words >= 0):
+        return np.asarray(free_distance(frm, to, b), dtype=float).reshape(-1)
+    costs = candidate_costs(frm, to, b)
+    best = np.nanmin(np.where(np.isnan(costs), np.inf, costs), axis=1)
+    own = costs[np.arange(len(words)), np.maximum(words, 0)]
+    return np.where(words >= 0, np.where(np.isnan(own), np.inf, own), best)
+
+
+def _word_index(piece: list, b: float) -> int:
+    """The candidate word a free piece of a planned path uses: −1 when it is a shortest word (or not a candidate)."""
+    if not piece:
+        return -1
+    q0 = piece[0][0]
+    segs = [seg for _, seg in piece]
+    if any(not isinstance(g, Segment) or g.kind == "P" for g in segs):
+        return -1
+    p = Path(tuple(q0), tuple(segs), b)
+    q1 = p.junctions[-1]
+    d = float(free_distance(q0, q1, b))
+    if p.cost <= d * (1 + 1e-9) + 1e-12 * b:
+        return -1
+    costs = candidate_costs(np.asarray(q0, dtype=float), np.asarray(q1, dtype=float), b)[0]
+    sig = [(g.kind, g.amount) for g in p.simplified(tol=0.0).segments]
+    for k in np.argsort(np.where(np.isnan(costs), np.inf, costs)):
+        if not np.isfinite(costs[k]) or costs[k] > p.cost * (1 + 1e-9) + 1e-12 * b:
+            break
+        cand = candidate_paths(np.asarray(q0, dtype=float), np.asarray(q1, dtype=float), b, np.array([k]))[0]
+        if cand is None:
+            continue
+        cs = [(g.kind, g.amount) for g in cand.simplified(tol=0.0).segments]
+        if len(cs) == len(sig) and all(a == c and abs(x - y) <= 1e-9 * (1 + abs(y)) for (a, x), (c, y) in zip(cs, sig)):
+            return int(k)
+    return -1
+
+
+def _near(angle: float, ref: float) -> float:
+    """``angle`` + 2πk closest to ``ref`` (a pinned heading keeps the unwrapping of the one it replaces)."""
+    return angle if not math.isfinite(ref) else ref + math.remainder(angle - ref, 2 * math.pi)
 
 
 def _junction_event(q, scene) -> ContactEvent | None:

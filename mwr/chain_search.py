@@ -44,6 +44,7 @@ import numpy as np
 
 from .boundary_motion import BoundarySegment
 from .chain import Chain, ContactEvent, free_piece_candidates, segments_free
+from .collision import batch_clearance
 from .detour import DetourBound
 from .errors import InvalidParameterError
 from .path import Path, Segment
@@ -99,6 +100,7 @@ class SearchResult:
     checked: int                      # free-piece edges collision-checked
     seconds: float
     timings: dict = field(default_factory=dict)
+    alternatives: tuple = ()          # further sampled chains to G below ``explore`` (other last contacts)
 
 
 @dataclass
@@ -163,7 +165,8 @@ def _build_nodes(scene, q0, q1, res: Resolution, extra) -> _Nodes:
 
 
 def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Resolution = Resolution(),
-                 extra=(), words: int = 1, max_expansions: int | None = None, batch: int = 64) -> SearchResult:
+                 extra=(), words: int = 1, max_expansions: int | None = None, batch: int = 64,
+                 explore: float | None = None, alternatives: int = 0) -> SearchResult:
     """The cheapest chain of sampled contact configurations from ``start`` to ``goal`` below ``bound`` (module docstring).
 
     Parameters
@@ -182,6 +185,13 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
         Stop after this many expansions (then ``exhaustive`` is False).
     batch : int
         Free-piece edges checked per collision call.
+    explore, alternatives : float, int
+        With ``alternatives`` k > 0 the search runs on up to ``explore`` (≥ ``bound``) and
+        returns, besides the cheapest chain, up to k further chains that reach G through
+        other last configurations, cheapest first (``SearchResult.alternatives``): starts
+        for the polish where sampling leaves the optimal chain's neighbours above the
+        bound. The certificate's claim is unchanged: no sampled chain below ``bound``
+        unless ``cost`` is below it.
     """
     t0 = time.perf_counter()
     b = scene.robot.b
@@ -218,7 +228,10 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
     checked: dict = {}                     # (u, v, word) -> Path or None
     heap: list = []
     tick = 0
-    U = bound
+    explore = bound if explore is None or not alternatives else max(float(explore), bound)
+    ratio = explore / bound if math.isfinite(bound) and bound > 0 else 1.0
+    U = explore
+    goals: list = []                           # (g, u, kind, piece) of each entry into G taken from the queue
     expanded = n_checked = pruned = 0
     exhaustive = True
     word_cache: dict = {}
@@ -278,13 +291,15 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
                 continue
         else:
             piece = None
+        if v == 1:
+            goals.append((g, u, kind, piece))
+            if len(goals) > alternatives:
+                break
+            continue
         closed[v] = True
         g_best[v] = min(g_best[v], g)
         parent[v] = (u, kind, piece)
         live[v] = False
-        if v == 1:
-            U = g
-            break
         expanded += 1
         if max_expansions is not None and expanded > max_expansions:
             exhaustive = False
@@ -335,22 +350,25 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
             t_check += time.perf_counter() - tc
             if checked[(v, 1, 0)] is not None and float(gn[at_goal[0]]) < goal_g:
                 goal_g, goal_parent = float(gn[at_goal[0]]), v
-                U = min(U, goal_g * (1 + 1e-15) + 1e-300)
+                U = min(U, goal_g * ratio * (1 + 1e-15) + 1e-300)
         for w, gw in zip(tgt[keep].tolist(), gn[keep].tolist()):
             push(gw + h[w], gw, w, v, _RS, 0)
-    if not closed[1] and goal_parent is not None and exhaustive:
+    if not goals and goal_parent is not None and exhaustive:
         # the queue reached the cost of the best path known: that path is optimal in the graph
-        closed[1] = True
-        parent[1] = (goal_parent, _RS, checked[(goal_parent, 1, 0)])
+        goals.append((goal_g, goal_parent, _RS, checked[(goal_parent, 1, 0)]))
     seconds = time.perf_counter() - t0
     timings = {"nodes": t_nodes - t0, "tube": t_tube - t_nodes, "collision": t_check, "pruned_by_detour": pruned,
                "search": seconds - (t_tube - t0) - t_check}
-    if not closed[1]:
+    found = []
+    for _, u, kind, piece in goals:
+        parent[1] = (u, kind, piece)
+        found.append(_assemble(scene, nodes, parent, q0, q1))
+    if not found or not found[0][0].cost < bound:
         return SearchResult(math.inf, None, None, exhaustive, bound, resolution, N, int(tube.sum()), expanded,
-                            n_checked, seconds, timings)
-    path, chain = _assemble(scene, nodes, parent, q0, q1)
+                            n_checked, seconds, timings, tuple(c for _, c in found))
+    path, chain = found[0]
     return SearchResult(path.cost, path, chain, exhaustive, bound, resolution, N, int(tube.sum()), expanded, n_checked,
-                        seconds, timings)
+                        seconds, timings, tuple(c for _, c in found[1:]))
 
 
 _DETOURS: dict = {}
@@ -374,11 +392,13 @@ _TURN = np.array([0.0, 1.0, 1.0, -1.0])
 class _RSRows:
     """The RS-optimal words of many pairs as arrays (kinds, amounts, segment starts), before any Path is built."""
 
-    def __init__(self, qa: np.ndarray, qb: np.ndarray, b: float):
+    def __init__(self, qa: np.ndarray, qb: np.ndarray, b: float, index=None):
         self.b = b
         self.qa = qa
         costs = candidate_costs(qa, qb, b)
         self.best = np.argmin(np.where(np.isnan(costs), np.inf, costs), axis=1)
+        if index is not None:               # a given word per row (−1: the shortest)
+            self.best = np.where(np.asarray(index, dtype=int) >= 0, index, self.best)
         x, y, phi = (np.ascontiguousarray(v, dtype=float) for v in to_local(qa, qb, b))
         unit = candidate_amounts(self.best, x, y, phi)
         words = [CANDIDATES[k].kinds for k in self.best.tolist()]
@@ -402,6 +422,28 @@ class _RSRows:
         m = np.asarray(scene.clearance(pts[:, :2])).reshape(len(self.qa), 5, per_segment)
         m = np.where(self.valid[:, :, None], m, np.inf)
         return np.any(m < -1e-9, axis=(1, 2))
+
+    def depth(self, scene, per_segment: int = 12) -> np.ndarray:
+        """Largest depth (≥ 0) of the word's sampled trace (``per_segment`` points a segment) inside an obstacle."""
+        f = (np.arange(per_segment) + 0.5) / per_segment
+        q = self.start[:, :5, None, :]
+        pts = _advance(np.broadcast_to(q, q.shape[:2] + (per_segment, 3)).reshape(-1, 3),
+                       np.repeat(self.code.ravel(), per_segment), (self.amount[:, :, None] * f).ravel(), self.b)
+        m = np.asarray(scene.clearance(pts[:, :2])).reshape(len(self.qa), 5, per_segment)
+        m = np.where(self.valid[:, :, None], m, np.inf)
+        return np.maximum(0.0, -np.min(m, axis=(1, 2)))
+
+    def exact_depth(self, scene) -> np.ndarray:
+        """Depth (≥ 0) by which each word enters an obstacle: −(its exact minimum clearance), 0 where free."""
+        rows, cols = np.nonzero(self.valid)
+        out = np.zeros(len(self.qa))
+        if not len(rows) or not scene.obstacles:
+            return out
+        res = batch_clearance(self.start[rows, cols], ["SPLR"[c] for c in self.code[rows, cols].tolist()],
+                              self.amount[rows, cols], self.b, scene.obstacles, scene.robot.r,
+                              contact=False, exact_min=True)
+        np.maximum.at(out, rows, np.maximum(0.0, -np.asarray(res.min_clearance, dtype=float)))
+        return out
 
     def path(self, i: int) -> Path:
         segs = tuple(Segment("SPLR"[c], float(a)) for c, a, ok in zip(self.code[i], self.amount[i], self.valid[i]) if ok)

@@ -14,9 +14,18 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    sampled contact configurations cheaper than ``U·(1 + slack)``, with the polished
    chain's own contacts and the start's and goal's nearest boundary points added to the
    samples (so that starts and goals right at an obstacle are resolved);
-3. the chain it finds (if any) is polished; the cheapest free result is returned;
+3. the chain it finds (if any) is polished, and so are up to :data:`ALTERNATIVES` further
+   sampled chains that reach the goal through other last contacts below 2 % above the
+   bound (:data:`EXPLORE`): sampling can leave the optimal chain's sampled neighbours
+   above the bound while its polish is below it;
 4. steps 1b–3 are repeated from the new best path while a round improves it (at most 3
-   rounds by default).
+   rounds by default);
+5. each event of the best chain is dropped in turn and the rest polished (a contact the
+   search or the families put in that the optimum no longer needs).
+
+Steps 3's alternatives and 5, and the penalised polish, run only with ``thorough``.
+
+The cheapest free result is returned.
 
 Every path this returns is an exact path (RS words, rotations, boundary arcs) that the
 exact collision check passed; the planner verifies it once more.
@@ -26,7 +35,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -87,6 +96,23 @@ def _extra_samples(scene, chain: Chain, q0, q1) -> list:
     return out
 
 
+EXPLORE = 0.02
+"""The search runs on to 2 % above the bound, collecting :data:`ALTERNATIVES` further chains to polish."""
+ALTERNATIVES = 2
+
+
+def _drops(chain: Chain) -> list[Chain]:
+    """The chain without each one of its events in turn (with the words of the pieces merged set free)."""
+    out = []
+    for i in range(len(chain.events)):
+        words = ()
+        if chain.words:
+            w = list(chain.words)
+            words = tuple(w[:i] + [-1] + w[i + 2:])
+        out.append(replace(chain, events=chain.events[:i] + chain.events[i + 1:], words=words))
+    return out
+
+
 def _gain(best: Path) -> float:
     """A path replaces ``best`` only if cheaper by more than 1e-9 relative.
 
@@ -123,19 +149,24 @@ def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
 
 
 def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resolution(), slack: float = 0.0,
-             families=None, max_expansions: int | None = None, rounds: int = 3) -> Completion:
+             families=None, max_expansions: int | None = None, rounds: int = 3, thorough: bool = False) -> Completion:
     """Stages 1–3 of the module docstring from the families' ``path``.
 
     ``families(qa, qb)`` returns the families' path between two configurations (or None),
     for the restarts of step 1b (skipped without it); ``resolution=None`` skips the search.
     Steps 1b–3 are repeated from the new best path while a round improves it (at most
     ``rounds``): a chain found by the search brings contacts of its own to restart from
-    and to sample at. The last search run is the one the certificate reports.
+    and to sample at. The last search run is the one the certificate reports. With
+    ``thorough``, every polish is penalised (:func:`mwr.polish.polish`), the search's
+    :data:`ALTERNATIVES` are polished too, and step 5 runs.
     """
+    def polish_(chain):
+        return polish(chain, scene, penalised=thorough)
+
     t0 = time.perf_counter()
     families_cost = path.cost
     chain0 = Chain.from_path(path, scene)
-    pol0 = polish(chain0, scene)
+    pol0 = polish_(chain0)
     best, source, best_chain, grad = path, "families", chain0, pol0.gradient_norm
     if pol0.path is not None and pol0.path.cost < _gain(best):
         best, source, best_chain = pol0.path, "polish", pol0.chain
@@ -148,7 +179,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         ta = time.perf_counter()
         if families is not None:
             for cand in _restarts(scene, best, q0, q1, families):
-                pol = polish(Chain.from_path(cand, scene), scene)
+                pol = polish_(Chain.from_path(cand, scene))
                 for p, ch, gr in ((cand, None, math.nan), (pol.path, pol.chain, pol.gradient_norm)):
                     if p is not None and p.cost < _gain(best):
                         best, source, best_chain, grad = p, "restart", ch or Chain.from_path(p, scene), gr
@@ -157,21 +188,31 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         if resolution is None or not scene.obstacles:
             break
         # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
-        search = chain_search(scene, q0, q1, bound=best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost),
-                              resolution=resolution, extra=_extra_samples(scene, best_chain, q0, q1),
-                              max_expansions=max_expansions)
+        bound = best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost)
+        search = chain_search(scene, q0, q1, bound=bound, resolution=resolution,
+                              extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions,
+                              explore=bound * (1.0 + EXPLORE), alternatives=ALTERNATIVES if thorough else 0)
         tc = time.perf_counter()
         t_search += tc - tb
-        if search.path is not None:
-            if search.path.cost < _gain(best):
-                best, source, best_chain, grad = search.path, "chain search", search.chain, math.nan
-            pol = polish(search.chain, scene)
+        if search.path is not None and search.path.cost < _gain(best):
+            best, source, best_chain, grad = search.path, "chain search", search.chain, math.nan
+        starts = ((search.chain,) if search.chain is not None else ()) + tuple(search.alternatives)
+        for ch in starts:
+            pol = polish_(ch)
             if pol.path is not None and pol.path.cost < _gain(best):
                 best, source, best_chain, grad = pol.path, "chain search", pol.chain, pol.gradient_norm
         t_polish += time.perf_counter() - tc
         if not best.cost < before - 1e-12 * (1.0 + before):
             break              # this round found nothing: its search certifies the answer at its resolution
+    if thorough:
+        # structural moves: a contact the polish left in place but that no longer carries the path is dropped
+        td = time.perf_counter()
+        for ch in _drops(best_chain):
+            pol = polish_(ch)
+            if pol.path is not None and pol.path.cost < _gain(best):
+                best, source, best_chain, grad = pol.path, "polish", pol.chain, pol.gradient_norm
+        t_polish += time.perf_counter() - td
     if math.isnan(grad):
-        grad = polish(best_chain, scene).gradient_norm
+        grad = polish_(best_chain).gradient_norm
     timings = {"polish": (t1 - t0) + t_polish, "restarts": t_restart, "chain_search": t_search}
     return Completion(best, source, families_cost, polished, search, best_chain, grad, resolution, timings)

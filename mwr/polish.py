@@ -29,16 +29,18 @@ and BFGS's gradient tolerance 1e-10. Approximate: a local method, from the chain
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import minimize
 
-from .chain import Chain, segments_free
+from .chain import Chain, piece_costs, segments_free
 from .path import Path
-from .reeds_shepp import free_distance, shortest_free_paths
+from .reeds_shepp import candidate_costs, candidate_paths
 
-__all__ = ["PolishResult", "polish", "batch_cost"]
+__all__ = ["PolishResult", "polish", "batch_cost", "penetration"]
+
+_PENALTY = 1e3          # μ·b of the penalised descent: a depth of 1e-3·b costs as much as b of path
 
 
 @dataclass(frozen=True)
@@ -58,7 +60,7 @@ class PolishResult:
         return float(np.linalg.norm(self.gradient)) if len(self.gradient) else 0.0
 
 
-def polish(chain: Chain, scene, *, step: float | None = None) -> PolishResult:
+def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = False) -> PolishResult:
     """Minimise the chain's exact cost over its events' continuous parameters (module docstring).
 
     Parameters
@@ -67,6 +69,12 @@ def polish(chain: Chain, scene, *, step: float | None = None) -> PolishResult:
     scene : mwr.Scene
     step : float, optional
         Initial compass step in arc length (default 0.05·b; 0.05 rad in headings).
+    penalised : bool
+        Where the feasible descent stops off stationarity (|∂J/∂x| > 1e-6: a constraint
+        active at the optimum, or a free piece whose shortest word starts to collide), run
+        the penalised descent (:func:`_penalised_descent`: J + μ·exact depth, each free
+        piece taking the best of its 4 cheapest words) and the feasible descent again from
+        its result; also from a chain whose own words collide. Slower; default False.
     """
     b = scene.robot.b
     x0 = chain.params
@@ -81,9 +89,9 @@ def polish(chain: Chain, scene, *, step: float | None = None) -> PolishResult:
     scale = _scales(chain, b if step is None else step)
     best_chain, best_path, best_cost = chain, path0, (path0.cost if path0 is not None else math.inf)
 
-    def consider(x):
+    def consider(x, base=chain):
         nonlocal best_chain, best_path, best_cost
-        cand = chain.with_params(x)
+        cand = base.with_params(x, scene)
         if cand.cost(scene) < best_cost - 1e-12:
             p = cand.path(scene)
             if p is not None and p.cost < best_cost - 1e-12:
@@ -97,10 +105,25 @@ def polish(chain: Chain, scene, *, step: float | None = None) -> PolishResult:
         x2, _, more = _minimise(chain, scene, best_chain.params, scale, compass=False, maxiter=20)
         evaluations += more
         consider(x2)
+        # a constraint active at the optimum jams the feasible compass search: the penalised descent, then
+        # the feasible one again from where it stopped
+        jammed = penalised and np.max(np.abs(_gradient(lambda X: batch_cost(chain, scene, X),
+                                                       best_chain.params))) > 1e-6
+        worded, x3 = (_penalised_descent(chain, scene, best_chain.params, scale, _PENALTY / b) if jammed
+                      else (chain, best_chain.params))
+        if jammed and _free(worded, scene, x3[None])[0]:
+            x4, _, more = _feasible_descent(worded, scene, x3, scale * 1e-2)
+            evaluations += more
+            consider(x4, worded)
     else:
         # no free start (a free piece's optimal words collide): the unconstrained minimiser, kept only if free
         x, _, evaluations = _minimise(chain, scene, x0, scale)
         consider(x)
+        worded, x3 = _penalised_descent(chain, scene, x0, scale, _PENALTY / b) if penalised else (chain, x0)
+        if penalised and _free(worded, scene, x3[None])[0]:
+            x4, _, more = _feasible_descent(worded, scene, x3, scale * 1e-2)
+            evaluations += more
+            consider(x4, worded)
     grad = _gradient(lambda X: batch_cost(chain, scene, X), best_chain.params)
     cost = best_path.cost if best_path is not None else best_chain.cost(scene)
     return PolishResult(best_chain, best_path, cost, f0, grad, evaluations,
@@ -109,6 +132,13 @@ def polish(chain: Chain, scene, *, step: float | None = None) -> PolishResult:
 
 def batch_cost(chain: Chain, scene, X) -> np.ndarray:
     """J at many parameter vectors X (K, n) at once: one vectorised RS call over all their free pieces."""
+    frm, to, words, events = _batch_ends(chain, scene, X)
+    m = len(chain.events) + 1
+    return events + piece_costs(frm, to, scene.robot.b, words).reshape(m, -1).sum(axis=0)
+
+
+def _batch_ends(chain: Chain, scene, X):
+    """The free pieces' (from, to) configurations and words, piece-major ((m+1)·K rows), and Σ event costs (K,)."""
     b = scene.robot.b
     X = np.atleast_2d(np.asarray(X, dtype=float))
     K = len(X)
@@ -120,9 +150,15 @@ def batch_cost(chain: Chain, scene, X) -> np.ndarray:
         if ev.kind == "rotation":
             pose = g.pose(X[:, i])
             a, d = pose.copy(), pose.copy()
-            a[:, 2], d[:, 2] = X[:, i + 1], X[:, i + 2]
-            total += b * np.abs(X[:, i + 2] - X[:, i + 1])
-            i += 3
+            i += 1
+            for end, pin, ref in ((a, ev.pin_a, ev.theta_a), (d, ev.pin_b, ev.theta_b)):
+                if pin:       # on the tangent of that class, unwrapped next to the event's own heading
+                    h = pose[:, 2] + (0.0 if pin == 1 else math.pi)
+                    end[:, 2] = ref + np.remainder(h - ref + math.pi, 2 * math.pi) - math.pi
+                else:
+                    end[:, 2] = X[:, i]
+                    i += 1
+            total += b * np.abs(d[:, 2] - a[:, 2])
         else:
             turn = 0.0 if ev.heading_class == 1 else math.pi
             a = g.pose(X[:, i])
@@ -139,8 +175,9 @@ def batch_cost(chain: Chain, scene, X) -> np.ndarray:
     ends.append(np.broadcast_to(np.asarray(chain.goal, dtype=float), (K, 3)))
     frm = np.concatenate(ends[0::2])
     to = np.concatenate(ends[1::2])
-    dist = np.asarray(free_distance(frm, to, b)).reshape(len(ends) // 2, K)
-    return total + dist.sum(axis=0)
+    m = len(ends) // 2
+    words = np.repeat(np.array([chain.word_of(i) for i in range(m)], dtype=int), K)
+    return frm, to, words, total
 
 
 def _minimise(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, *, compass: bool = True,
@@ -153,24 +190,29 @@ def _minimise(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, *, compass
 
     def fg(x):
         X = np.vstack([x, x + h * eye, x - h * eye])
+        if not np.all(np.isfinite(X)):
+            return math.inf, np.zeros(n)
         v = batch_cost(chain, scene, X)
         count[0] += len(X)
+        if not np.all(np.isfinite(v)):         # a fixed word that does not exist here: a wall, not a slope
+            return (float(v[0]) if np.isfinite(v[0]) else math.inf), np.zeros(n)
         return float(v[0]), (v[1:n + 1] - v[n + 1:]) / (2 * h)
 
     x, fx = x0.copy(), fg(x0)[0]
-    res = minimize(fg, x, jac=True, method="BFGS", options={"gtol": 1e-10, "maxiter": maxiter})
+    with np.errstate(all="ignore"):
+        res = minimize(fg, x, jac=True, method="BFGS", options={"gtol": 1e-10, "maxiter": maxiter})
     if np.all(np.isfinite(res.x)) and res.fun < fx:
         x, fx = np.asarray(res.x, dtype=float), float(res.fun)
     if not compass or np.max(np.abs(fg(x)[1])) < 1e-7:
         return x, fx, count[0]
     # compass search (for kinks): all 2n moves evaluated in one call; the best improving one is taken
     # (an improvement must exceed the rounding of J, 64 ulp, or the search would wander on noise)
-    step = scale.copy()
+    t, D = 1.0, _directions(chain, scale)
     noise = 64 * np.spacing(max(abs(fx), 1.0))
     for _ in range(150):
-        if np.max(step / scale) <= 1e-8:
+        if t <= 1e-8:
             break
-        X = np.vstack([x + np.diag(step), x - np.diag(step)])
+        X = np.vstack([x + t * D, x - t * D])
         v = batch_cost(chain, scene, X)
         count[0] += len(X)
         k = int(np.argmin(v))
@@ -178,18 +220,107 @@ def _minimise(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, *, compass
         if gain > noise:
             x, fx = X[k], float(v[k])
         if gain <= 1e-12:                  # nothing (or nothing that matters) at this step: refine it
-            step = step * 0.25
+            t *= 0.25
     return x, fx, count[0]
+
+
+def penetration(chain: Chain, scene, X) -> np.ndarray:
+    """Σ over free pieces of the depth by which the piece's word enters an obstacle (exact), at each x of X (K,)."""
+    from .chain_search import _RSRows
+
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    frm, to, words, _ = _batch_ends(chain, scene, X)
+    depth = _RSRows(frm, to, scene.robot.b, words).exact_depth(scene)
+    return depth.reshape(-1, len(X)).sum(axis=0)
+
+
+def _penalised_pieces(chain: Chain, scene, X, mu: float, words: int = 4, per_segment: int = 8):
+    """Per x of X: Σ_events cost + Σ_pieces min over the piece's ``words`` cheapest words of (cost + μ·depth).
+
+    Returns (values (K,), chosen word per piece (K, m)). Taking the best penalised word per
+    piece lets a piece whose shortest word enters an obstacle move to the extremal word
+    that stays free (a free piece of an optimal path need only be locally optimal). The
+    word is chosen by its sampled depth (``per_segment`` points a segment: cheap), and
+    penalised by the exact depth of the chosen word (the sampled trace misses the
+    shallow entries next to a contact that matter here).
+    """
+    from .chain_search import _RSRows
+
+    b = scene.robot.b
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    K, m = len(X), len(chain.events) + 1
+    frm, to, _, events = _batch_ends(chain, scene, X)
+    costs = candidate_costs(frm, to, b)
+    costs = np.where(np.isnan(costs), np.inf, costs)
+    top = np.argsort(costs, axis=1)[:, :words]                          # (R, w)
+    c_top = np.take_along_axis(costs, top, axis=1)
+    R = len(frm)
+    rows = _RSRows(np.repeat(frm, words, axis=0), np.repeat(to, words, axis=0), b, top.ravel())
+    depth = rows.depth(scene, per_segment).reshape(R, words)
+    val = np.where(np.isfinite(c_top), c_top + mu * depth, np.inf)
+    k = np.argmin(val, axis=1)
+    chosen = top[np.arange(R), k]
+    exact = _RSRows(frm, to, b, chosen).exact_depth(scene)
+    value = c_top[np.arange(R), k] + mu * exact
+    chosen = np.where(k == 0, -1, chosen)                               # the cheapest word: −1
+    return events + value.reshape(m, K).sum(axis=0), chosen.reshape(m, K).T
+
+
+def _penalised_descent(chain: Chain, scene, x_free: np.ndarray, scale: np.ndarray, mu: float):
+    """Compass search on the penalised cost (:func:`_penalised_pieces`), then back to the last free point.
+
+    The penalty lets arcs shorten, contacts slide and free pieces change word where the
+    feasible compass search jams on a constraint that is active at the optimum (a free
+    piece grazing ∂P_j, or its shortest word backing into the contact it arrives at). Its
+    minimum may enter an obstacle by O(1/μ²): the result, with the words it chose, is
+    pulled back along the segment to ``x_free`` by bisection on the exact check (the
+    largest free fraction). Returns the chain with those words and its parameters.
+    """
+    def F(X):
+        return _penalised_pieces(chain, scene, X, mu)
+
+    v0, w0 = F(x_free[None])
+    x, fx = x_free.copy(), float(v0[0])
+    n = len(x)
+    t, D = 1.0, _directions(chain, scale)
+    for _ in range(200):
+        if t <= 1e-8:
+            break
+        X = np.vstack([x + t * D, x - t * D])
+        v, _ = F(X)
+        k = int(np.argmin(v))
+        if fx - float(v[k]) > 1e-12:
+            x, fx = X[k], float(v[k])
+            t = min(2.0 * t, 1.0)                     # a successful move: the next may be longer
+        else:
+            t *= 0.25
+    words = F(x[None])[1][0]
+    out = replace(chain, words=tuple(int(w) for w in words) if np.any(words >= 0) else ())
+    if _free(out, scene, x[None])[0]:
+        return out, x
+    if not _free(out, scene, x_free[None])[0]:
+        return out, x
+    lo, hi = 0.0, 1.0                       # x_free + t (x − x_free): free at lo
+    for _ in range(40):
+        t = 0.5 * (lo + hi)
+        if _free(out, scene, (x_free + t * (x - x_free))[None])[0]:
+            lo = t
+        else:
+            hi = t
+        if hi - lo < 1e-12:
+            break
+    return out, x_free + lo * (x - x_free)
 
 
 def _free(chain: Chain, scene, X) -> np.ndarray:
     """Whether the chain at each parameter vector of X is free with its RS-optimal words (one batched check)."""
-    b = scene.robot.b
-    chains = [chain.with_params(x) for x in X]
-    pairs = [pq for c in chains for pq in c.ends(scene)]
-    paths = shortest_free_paths(np.array([p for p, _ in pairs]), np.array([q for _, q in pairs]), b)
-    ok = segments_free(paths, scene)
-    return ok.reshape(len(chains), -1).all(axis=1)
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    frm, to, words, _ = _batch_ends(chain, scene, X)
+    paths = candidate_paths(frm, to, scene.robot.b, words)
+    exists = np.array([p is not None for p in paths])
+    ok = np.zeros(len(paths), dtype=bool)
+    ok[exists] = segments_free([p for p in paths if p is not None], scene)
+    return ok.reshape(-1, len(X)).all(axis=0)
 
 
 def _feasible_descent(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, top: int = 4):
@@ -197,13 +328,13 @@ def _feasible_descent(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, to
     x, fx = x0.copy(), float(batch_cost(chain, scene, x0)[0])
     n = len(x)
     count = 1
-    step = scale.copy()
+    t, D = 1.0, _directions(chain, scale)
     for _ in range(200):
-        if np.max(step / scale) <= 1e-8:
+        if t <= 1e-8:
             break
-        X = np.vstack([x + np.diag(step), x - np.diag(step)])
+        X = np.vstack([x + t * D, x - t * D])
         v = batch_cost(chain, scene, X)
-        count += 2 * n
+        count += len(X)
         order = [k for k in np.argsort(v)[:top] if fx - v[k] > 1e-12]
         moved = False
         if order:
@@ -213,7 +344,7 @@ def _feasible_descent(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, to
                     x, fx, moved = X[k], float(v[k]), True
                     break
         if not moved:
-            step = step * 0.25
+            t *= 0.25
     return x, fx, count
 
 
@@ -221,10 +352,28 @@ def _scales(chain: Chain, length: float) -> np.ndarray:
     out = []
     for ev in chain.events:
         if ev.kind == "rotation":
-            out += [0.05 * length, 0.05, 0.05]
+            out += [0.05 * length] + [0.05] * (len(ev.params) - 1)
         else:
             out += [0.05 * length] * len(ev.params)
     return np.array(out, dtype=float)
+
+
+def _directions(chain: Chain, scale: np.ndarray) -> np.ndarray:
+    """The compass search's directions (rows, scaled): every coordinate, and per rotation with both headings free
+    the two diagonals (θ_a + θ_b turns the whole rotation, θ_b − θ_a changes its amount), without which a cusp
+    (θ_a = θ_b, a kink of b|θ_b − θ_a|) cannot open into a rotation when only the joint move descends."""
+    n = len(scale)
+    rows = list(np.diag(scale))
+    i = 0
+    for ev in chain.events:
+        k = len(ev.params)
+        if ev.kind == "rotation" and k == 3:
+            for sign in (1.0, -1.0):
+                d = np.zeros(n)
+                d[i + 1], d[i + 2] = scale[i + 1], sign * scale[i + 2]
+                rows.append(d)
+        i += k
+    return np.array(rows).reshape(-1, n)
 
 
 def _gradient(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:

@@ -505,15 +505,32 @@ def shortest_free_paths(q0, q1, b: float) -> list[Path]:
     validation (internal batch use); the cost and the end equal :func:`shortest_free_path`'s
     pair by pair (tested; where two words tie, either may be returned).
     """
+    return candidate_paths(q0, q1, b)
+
+
+def candidate_paths(q0, q1, b: float, index=None) -> list:
+    """The paths of candidate ``index[i]`` (:data:`CANDIDATES`; −1 or ``None``: the shortest) for a batch of pairs.
+
+    One word per pair, built from one :func:`candidate_amounts` call; zero-length segments
+    are dropped; ``None`` where the candidate does not exist for that pair. A chain whose
+    free piece keeps a non-shortest word (:class:`mwr.chain.Chain` ``words``) is built
+    this way. No validation (internal batch use).
+    """
     q0, q1 = np.broadcast_arrays(np.atleast_2d(np.asarray(q0, dtype=float)), np.atleast_2d(np.asarray(q1, dtype=float)))
     if not len(q0):
         return []
     costs = candidate_costs(q0, q1, b)
     best = np.argmin(np.where(np.isnan(costs), np.inf, costs), axis=1)
+    if index is not None:
+        index = np.broadcast_to(np.asarray(index, dtype=int), best.shape)
+        best = np.where(index >= 0, index, best)
     x, y, phi = (np.ascontiguousarray(v, dtype=float) for v in to_local(q0, q1, b))
     amounts = candidate_amounts(best, x, y, phi)
     out = []
     for i, k in enumerate(best.tolist()):
+        if np.isnan(costs[i, k]):
+            out.append(None)
+            continue
         kinds = CANDIDATES[k].kinds
         segs = tuple(Segment(kd, float(a) * (b if kd == "S" else 1.0)) for kd, a in zip(kinds, amounts[i])
                      if a != 0.0)

@@ -271,3 +271,112 @@ def test_shortest_free_paths_is_shortest_free_path_pair_by_pair():
         assert p.cost == pytest.approx(ref.cost, abs=1e-12)
         assert np.abs(p.junctions[-1][:2] - y[:2]).max() <= 1e-12
         assert heading_error(p.junctions[-1][2], y[2]) <= 1e-12
+
+
+# --- free pieces with their own word, pinned rotations, the penalised polish, search alternatives --------------
+
+def test_a_free_piece_keeps_a_non_shortest_word_through_the_chain():
+    """A path whose free piece is the second-cheapest RS word reads as a chain that keeps that word.
+
+    The chain's cost is then that word's closed-form cost (not the RS distance), and its path
+    uses that word: were the word dropped, the cost would fall to the RS distance and the
+    round trip would change the path.
+    """
+    from mwr.reeds_shepp import candidate_costs, candidate_paths
+
+    b = 0.5
+    sc = mwr.Scene(mwr.Robot(b=b, r=0.6), (Disc((0.0, 3.0), 0.4),))
+    q0, q1 = (0.0, 0.0, 0.0), (2.0, 0.5, 1.0)
+    costs = candidate_costs(np.array(q0), np.array(q1), b)[0]
+    order = np.argsort(np.where(np.isnan(costs), np.inf, costs))
+    second = next(k for k in order if costs[k] > costs[order[0]] * (1 + 1e-6))
+    path = candidate_paths(np.array(q0), np.array(q1), b, np.array([second]))[0].simplified(tol=0.0)
+    chain = Chain.from_path(path, sc)
+    assert chain.events == () and chain.words == (int(second),)
+    assert chain.cost(sc) == pytest.approx(path.cost, rel=1e-12)
+    assert chain.cost(sc) > float(mwr.free_distance(q0, q1, b)) * (1 + 1e-6)
+    back = chain.path(sc)
+    assert back is not None and back.cost == pytest.approx(path.cost, rel=1e-12)
+    assert back.word == path.word
+
+
+def test_a_pinned_rotation_heading_is_the_tangent_and_leaves_the_parameters():
+    sc = scenes.load("fig4_equal_angle") if "fig4_equal_angle" in scenes.names() else scenes.load(scenes.names()[0])
+    g = sc.grown(0)
+    ev = ContactEvent("rotation", 0, 0.3 * g.length, theta_a=0.1, theta_b=1.0)
+    for pa, pb in ((1, 0), (-1, 0), (0, 1), (1, -1)):
+        pin = ev.pinned(pa, pb, g)
+        assert len(pin.params) == 1 + (pa == 0) + (pb == 0)
+        tangent = float(g.heading(pin.s))
+        for th, p in ((pin.theta_a, pa), (pin.theta_b, pb)):
+            if p:
+                assert abs(math.remainder(th - tangent - (0.0 if p == 1 else math.pi), 2 * math.pi)) < 1e-12
+        moved = pin.with_params((pin.s + 0.1,) + pin.params[1:], g)
+        t2 = float(g.heading(moved.s))
+        if pa:
+            assert abs(math.remainder(moved.theta_a - t2 - (0.0 if pa == 1 else math.pi), 2 * math.pi)) < 1e-12
+        # the vectorised cost is the chain's cost, pinned headings included
+        from mwr.polish import batch_cost
+        ch = Chain(sc.start, sc.goal, (moved,))
+        assert float(batch_cost(ch, sc, ch.params[None])[0]) == pytest.approx(ch.cost(sc), rel=1e-12)
+
+
+def test_exact_depth_is_the_negated_exact_minimum_clearance():
+    """_RSRows.exact_depth against dense sampling: never below the sampled depth, 0 exactly on free words."""
+    sc = mwr.Scene(mwr.Robot(b=0.5, r=0.6), (Disc((1.5, 0.0), 0.4), Disc((-2.0, 2.0), 0.5)))
+    rng = np.random.default_rng(3)
+    qa = np.c_[rng.uniform(-4, 4, (60, 2)), rng.uniform(-math.pi, math.pi, 60)]
+    qb = np.c_[rng.uniform(-4, 4, (60, 2)), rng.uniform(-math.pi, math.pi, 60)]
+    rows = _RSRows(qa, qb, 0.5)
+    depth = rows.exact_depth(sc)
+    hits = 0
+    for i in range(len(qa)):
+        p = rows.path(i)
+        sampled = max(0.0, -float(np.min(sc.clearance(p.sample(4000)[:, :2]))))
+        assert depth[i] >= sampled - 1e-12
+        assert depth[i] <= sampled + 1e-4 * (1 + p.cost)    # 4000 samples: the sampled minimum is within that
+        assert (depth[i] == 0.0) == path_clearance(p, sc.obstacles, sc.robot.r).free
+        hits += depth[i] > 0
+    assert 5 <= hits <= 55                                   # both kinds are exercised
+
+
+# the near-start adversarial scene 10: the chain read from the OCP's path (an arc on obstacle 1, a rotation in place
+# at a contact with obstacle 0), whose shortest words enter the obstacles next to the contacts they join
+OCP_CHAIN_10 = (("arc", 1, 4.322896070595261, 4.012932727266805 - 4.322896070595261, -1),
+                ("rotation", 0, 3.0795652204790933, -3.655971648811524, -4.020533794873151))
+OCP_COST_10 = 7.419779794440438        # ocp.solve_uniform(N=300, time_factor=1.5) seeded from the plan
+
+
+def test_penalised_polish_reaches_the_ocp_chain_where_shortest_words_collide():
+    """Polishing a chain whose shortest words collide: the penalised descent moves words and contacts until free.
+
+    Before free pieces could keep a non-shortest word, this chain had no free realisation
+    (``polish`` returned no path); the OCP's cost is the independent reference.
+    """
+    from mwr.polish import penetration
+    from mwr.scenes.adversarial import adversarial_scene
+
+    sc = adversarial_scene(10)
+    (k1, j1, s1, ds1, c1), (k2, j2, s2, ta, tb) = OCP_CHAIN_10
+    chain = Chain(sc.start, sc.goal, (ContactEvent(k1, j1, s1, ds1, c1), ContactEvent(k2, j2, s2, theta_a=ta, theta_b=tb)))
+    assert chain.path(sc) is None and penetration(chain, sc, chain.params[None])[0] > 1e-4
+    assert polish(chain, sc).path is None           # the feasible descent alone has no free point to start from
+    res = polish(chain, sc, penalised=True)
+    assert res.path is not None
+    _segments_free(res.path, sc)
+    assert np.allclose(res.path.junctions[-1][:2], sc.goal[:2], atol=1e-9)
+    assert res.path.cost <= OCP_COST_10 + 1e-9
+    assert res.path.cost == pytest.approx(res.chain.cost(sc), rel=1e-12)
+
+
+def test_search_alternatives_leave_the_answer_and_come_after_it(shipped_plans):
+    for name in ("fig4_equal_angle", "two_discs"):
+        if name not in shipped_plans:
+            continue
+        sc, p = shipped_plans[name]
+        base = chain_search(sc, sc.start, sc.goal, bound=p.cost * 1.1)
+        more = chain_search(sc, sc.start, sc.goal, bound=p.cost * 1.1, explore=p.cost * 1.2, alternatives=3)
+        assert more.cost == base.cost
+        costs = [c.cost(sc) for c in more.alternatives]
+        assert all(c >= more.cost - 1e-9 for c in costs)
+        assert all(c.path(sc) is None or c.path(sc).cost <= p.cost * 1.2 + 1e-9 for c in more.alternatives)
