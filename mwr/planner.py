@@ -243,7 +243,7 @@ def _fork(graph: nx.Graph) -> nx.Graph:
 
 def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
          resolution: Resolution | None = Resolution(), slack: float = 0.0, max_expansions: int | None = 200,
-         cache: bool = True) -> Plan:
+         cache: bool = True, thorough: bool = False) -> Plan:
     """Minimum wheel-rotation path from ``start`` to ``goal`` among the scene's obstacles.
 
     Parameters
@@ -271,6 +271,12 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
         Return the memoised plan of an identical earlier call (same scene content, query
         and options; the 64 most recent are kept). Plans are immutable, so this changes
         only the time; benchmarks pass False.
+    thorough : bool
+        Spend more time in the completion stage (:func:`mwr.completion.complete`): the
+        penalised polish that lets free pieces change word and contacts slide past
+        constraints active at the optimum, polishing of further sampled chains near the
+        bound, and dropping contacts one at a time (default False; typically 2–10× the
+        time of the completion stage; costs only go down).
 
     Returns
     -------
@@ -303,7 +309,8 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
     _check_grids(scene)
-    options = dict(verify=verify, resolution=resolution, slack=slack, max_expansions=max_expansions, cache=cache)
+    options = dict(verify=verify, resolution=resolution, slack=slack, max_expansions=max_expansions, cache=cache,
+                   thorough=bool(thorough))
     frame = _frame(scene)
     if frame is None:
         return _plan(scene, q0, q1, **options)
@@ -312,7 +319,8 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     return _from_frame(out, scene, norm, q0, q1, centre, unit)
 
 
-def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_expansions, cache: bool) -> Plan:
+def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_expansions, cache: bool,
+          thorough: bool = False) -> Plan:
     """:func:`plan` for validated, wrapped and free q0, q1 in the frame the scene is given in."""
     t_start = time.perf_counter()
     for name, q in (("start", q0), ("goal", q1)):
@@ -320,7 +328,7 @@ def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_e
             m = float(scene.clearance(np.array(q[:2])))
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
-    key = _plan_key(scene, q0, q1, verify, resolution, slack, max_expansions) if cache else None
+    key = _plan_key(scene, q0, q1, verify, resolution, slack, max_expansions, thorough) if cache else None
     hit = _PLANS.get(key) if key is not None else None
     if hit is not None:
         return hit
@@ -330,7 +338,7 @@ def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_e
                     counts=fam.counts)
     t4 = time.perf_counter()
     done = complete(scene, fam.path, q0, q1, resolution=resolution, slack=slack, max_expansions=max_expansions,
-                    families=lambda qa, qb: _families(scene, qa, qb).path)
+                    families=lambda qa, qb: _families(scene, qa, qb).path, thorough=thorough)
     path = done.path
     t5 = time.perf_counter()
     if verify:
