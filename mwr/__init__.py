@@ -1,11 +1,12 @@
 """mwr — exact minimum wheel-rotation paths for a differential-drive disc robot.
 
-The obstacle-free optimum is the Reeds–Shepp path with turning radius b (MATH.md §2);
-paths are sequences of full-wheel-speed primitives integrated in closed form. Among
-convex obstacles (``mwr.geometry``, ``mwr.scene``) the planner searches the
+The obstacle-free optimum is the Reeds–Shepp path with turning radius b (``docs/theory.md``,
+"Model and cost"); paths are sequences of full-wheel-speed primitives integrated in closed
+form. Among convex obstacles (``mwr.geometry``, ``mwr.scene``) the planner searches the
 nonholonomic visibility graph of the seed paper (``mwr.planner``), then completes its
 answer over contact chains (``mwr.chain``, ``mwr.polish``, ``mwr.chain_search``) and
 says what it certifies (``mwr.certificate``); the theory is in ``docs/theory.md``.
+``mwr.plot`` (matplotlib drawings) and ``mwr.sweep`` (Dask sweeps) are imported on first use.
 """
 
 from . import errors, geometry
@@ -33,8 +34,9 @@ __version__ = "0.1.0"
 
 
 def __getattr__(name):
-    # mwr.sweep is imported on first use: it needs the optional sweep extra (dask, pandas, pyarrow)
-    if name == "sweep":
+    # imported on first use: mwr.sweep needs the optional sweep extra (dask, pandas, pyarrow), and
+    # mwr.plot imports matplotlib.pyplot, which `import mwr` should not pay for
+    if name in ("sweep", "plot"):
         import importlib
-        return importlib.import_module(".sweep", __name__)
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'mwr' has no attribute {name!r}")
