@@ -83,6 +83,7 @@ plugins:
       execute: !ENV [MWR_DOCS_EXECUTE, false]
       allow_errors: false
       include_source: true
+      cache: false         # a cached execution would hide a change in the library
       include: ["notebooks/*.ipynb"]
   - mkdocstrings:
       default_handler: python

@@ -5,6 +5,7 @@
   and :func:`on_page_content` replaces each by MathML from ``latex2mathml``, which the
   browser draws natively. The site needs no JavaScript and no network for its formulas, and
   a formula that cannot be converted fails the build (no raw LaTeX reaches a page).
+* **Sphinx roles** left in docstrings (``:func:`name```) lose the role prefix on the API pages.
 * **The gallery** (``gallery.md``) shows the paper figures. :func:`on_files` makes them with
   ``paper_figures/make_all.py`` into a temporary directory and adds the PNG and PDF files to
   the site under ``gallery/``. ``MWR_DOCS_FIGURES`` chooses ``full`` (default), ``fast``
@@ -76,8 +77,12 @@ def _mathml(tex: str, display: str, where: str) -> str:
         raise PluginError(f"{where}: cannot render the formula {source!r}: {exc}") from exc
 
 
+_ROLE = re.compile(r":(?:mod|func|class|meth|data|attr|exc|obj|py:\w+):(?=<code)")
+
+
 def on_page_content(content, page, config, files):
     where = page.file.src_uri
+    content = _ROLE.sub("", content)     # Sphinx roles in docstrings (``:func:`x```): keep the name, drop the role
     content = _BLOCK.sub(lambda m: f'<div class="math">{_mathml(m.group(1), "block", where)}</div>', content)
     return _INLINE.sub(lambda m: _mathml(m.group(1), "inline", where), content)
 

@@ -250,13 +250,18 @@ def _first_sentence(text: str, limit: int = 90) -> str:
     return s if len(s) <= limit else s[:limit - 1] + "…"
 
 
+def _count(n: int, noun: str) -> str:
+    """``1 obstacle``, ``3 obstacles``."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
+
+
 def _scenes(args) -> int:
     from . import scenes
 
     rows = []
     for name in scenes.names():
         sc = scenes.load(name)
-        rows.append((name, f"{len(sc.obstacles)} obstacles", _first_sentence(sc.description)))
+        rows.append((name, _count(len(sc.obstacles), "obstacle"), _first_sentence(sc.description)))
     for name in scenes.invalid_names():
         desc = json.loads(scenes.path(name).read_text()).get("description", "")
         rows.append((name, "invalid", _first_sentence(desc)))
@@ -286,7 +291,7 @@ def _validate_cmd(args) -> int:
             _say(line, sys.stderr)
         return EXIT_INPUT
     r = scene.robot
-    _say(f"ok: {scene.name or args.scene}: {len(scene.obstacles)} obstacles, b = {r.b:g}, r = {r.r:g}; "
+    _say(f"ok: {scene.name or args.scene}: {_count(len(scene.obstacles), 'obstacle')}, b = {r.b:g}, r = {r.r:g}; "
           f"grown obstacles pairwise disjoint"
           + ("; start and goal free" if scene.start is not None and scene.goal is not None else "")
           + (f"; {len(scene.queries)} stored queries" if scene.queries else ""))
@@ -309,7 +314,8 @@ def _check_suffix(option: str, name: str | None, allowed=None) -> None:
 
 def _summary(plan, scene, start, goal) -> list[str]:
     r = scene.robot
-    lines = [f"scene:    {scene.name or '(unnamed)'} ({len(scene.obstacles)} obstacles), b = {r.b:g}, r = {r.r:g}",
+    lines = [f"scene:    {scene.name or '(unnamed)'} ({_count(len(scene.obstacles), 'obstacle')}), b = {r.b:g}, "
+             f"r = {r.r:g}",
              f"start:    {_fmt_q(start)}",
              f"goal:     {_fmt_q(goal)}",
              f"status:   {plan.status}",
@@ -331,8 +337,15 @@ def _summary(plan, scene, start, goal) -> list[str]:
             fams.append(f"{k} {v[1]}/{v[0]}")
         else:
             fams.append(f"{k} {v}")
-    lines.append(f"graph:    {plan.graph.number_of_nodes()} nodes, {plan.graph.number_of_edges()} edges; "
-                 f"free/candidates: {', '.join(fams)}")
+    # the graph keeps one edge per vertex pair (the cheapest), so its edges per family (the --plot legend's
+    # counts) can be fewer than the free candidates found; both are printed, labelled
+    in_graph: dict[str, int] = {}
+    for _, _, data in plan.graph.edges(data=True):
+        in_graph[data.get("family", "?")] = in_graph.get(data.get("family", "?"), 0) + 1
+    lines.append(f"graph:    {plan.graph.number_of_nodes()} nodes, {plan.graph.number_of_edges()} edges "
+                 f"(one per vertex pair, the cheapest): "
+                 + ", ".join(f"{k} {v}" for k, v in sorted(in_graph.items())))
+    lines.append(f"edges:    free/candidates per family: {', '.join(fams)}")
     lines.append("timings:  " + ", ".join(f"{k} {v:.3g} s" for k, v in plan.timings.items()))
     if plan.certificate is not None:
         lines.append("certificate:")
@@ -397,6 +410,8 @@ def _write_outputs(args, result, scene, goal, quiet: bool) -> None:
         if not quiet:
             print(f"figure:   {args.plot}")
     if args.animate is not None:
+        if not quiet and not sys.stdout.isatty():      # on a terminal a progress bar shows instead
+            print(f"animation: writing {args.frames} frames to {args.animate} (tens of seconds) ...", flush=True)
         _save_animation(result, scene, args.animate, args.frames)
         if not quiet:
             print(f"animation: {args.animate}")

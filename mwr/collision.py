@@ -1,7 +1,7 @@
 """Clearance of the robot disc along S, P, L, R segments and paths among convex obstacles, without sampling.
 
 The robot is the disc of radius ``r`` centred at the axle midpoint c(t), so along a
-motion its clearance to the physical obstacles O_i is (MATH.md §1, §7)
+motion its clearance to the physical obstacles O_i is (docs/theory.md, "Model and cost")
 
     clearance(t) = min_i sd(c(t), O_i) − r,
 

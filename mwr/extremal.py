@@ -1,4 +1,4 @@
-"""Pontryagin data of free paths: the constants (c1, c2, c3), the class, φ1 and φ2 (MATH.md §3–4).
+"""Pontryagin data of free paths: the constants (c1, c2, c3), the class, φ1 and φ2 (docs/theory.md, "The maximum principle inside the free space").
 
 With λ0 = −2 the costate is λ = (c1, c2, λ3), λ3 = c1 y − c2 x + c3 (seed eq. 18), and
 
@@ -183,7 +183,7 @@ def _null_space_choice(path: Path, origin, c_p, null) -> np.ndarray:
 
 
 def extremal(path: Path, *, prefer: str = "loose") -> Extremal:
-    """The PMP constants and class of a free path (MATH.md §3–4).
+    """The PMP constants and class of a free path (docs/theory.md, "The maximum principle inside the free space").
 
     The path is assumed to be an extremal (e.g. from :func:`mwr.shortest_free_path` or
     :func:`mwr.loose_paths`); ``residual`` and ``max_abs_phi`` say how well it is one:

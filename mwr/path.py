@@ -1,4 +1,4 @@
-"""Paths built from the full-wheel-speed primitives of MATH.md §1, integrated in closed form.
+"""Paths built from the full-wheel-speed primitives of docs/theory.md, "Model and cost", integrated in closed form.
 
 A :class:`Segment` is one primitive with a signed amount:
 

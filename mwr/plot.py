@@ -5,11 +5,14 @@ one when ``ax`` is None) and return it, so that they compose: a later scene or g
 drawing adds its own layer to the same axes. Importing this module does not choose a
 matplotlib backend; a headless caller (the ``mwr`` command) selects ``"Agg"`` itself.
 
-Colours follow the primitive kind of MATH.md §1 (``S`` straight, ``P`` rotation in
-place, ``L``/``R`` swing about the left/right wheel, ``B`` motion along an obstacle
-boundary); backward gear is dashed. Graph edges are coloured by edge family
-(``E1`` … ``E7`` of MATH.md §6, ``E8`` contacts and ``E9`` touches; a family not listed in :data:`FAMILY_COLORS` gets a
-colour of its own).
+Colours follow the primitive kind (``docs/theory.md``, "Model and cost": ``S`` straight,
+``P`` rotation in place, ``L``/``R`` swing about the left/right wheel, ``B`` motion along an
+obstacle boundary); backward gear is dashed. Graph edges are coloured by edge family
+(``E1`` … ``E7`` of the paper's graph, ``E8`` contacts and ``E9`` touches; see ``mwr.graph``), in
+colours that no primitive kind uses; a family not listed in :data:`FAMILY_COLORS` gets a
+colour of its own. A graph legend counts the edges of ``Plan.graph`` per family: one edge per
+pair of vertices (the cheapest), so it can be less than the free candidates that
+``Plan.counts`` and the ``mwr plan`` summary report.
 
 Layers: :func:`draw_scene` (physical obstacles O_i and grown boundaries ∂P_i),
 :func:`draw_graph` (a plan's graph by family), :func:`draw_path`, :func:`draw_robot`,
@@ -39,10 +42,11 @@ KIND_COLORS: dict[str, str] = {"S": "#1f77b4", "P": "#9467bd", "L": "#2ca02c", "
 KIND_NAMES: dict[str, str] = {"S": "S straight", "P": "P rotation in place",
                               "L": "L swing about left wheel", "R": "R swing about right wheel",
                               "B": "B along an obstacle boundary"}
-#: Default colour per graph edge family (MATH.md §6).
-FAMILY_COLORS: dict[str, str] = {"E1": "#1f77b4", "E2": "#17becf", "E3": "#e377c2", "E4": "#8c564b",
-                                 "E5": "#2ca02c", "E6": "#ff7f0e", "E7": "#9467bd", "E8": "#d62728",
-                                 "E9": "#bcbd22"}
+#: Default colour per graph edge family (the edge families of ``mwr.graph``), none of them a
+#: colour of :data:`KIND_COLORS`, so that the graph's edges and the path's segments stay apart.
+FAMILY_COLORS: dict[str, str] = {"E1": "#17becf", "E2": "#e377c2", "E3": "#bcbd22", "E4": "#9e9e9e",
+                                 "E5": "#e6ab02", "E6": "#66c2a5", "E7": "#000080", "E8": "#d62728",
+                                 "E9": "#a6761d"}
 #: Legend text per graph edge family.
 FAMILY_NAMES: dict[str, str] = {"E1": "E1 bitangent", "E2": "E2 bitangent with reversal",
                                 "E3": "E3 equal-angle swings", "E4": "E4 along a boundary",
@@ -434,7 +438,7 @@ def draw_graph(ax, graph, *, families=None, lw=0.8, alpha=0.6, nodes=True, legen
     """Draw a plan's graph (``Plan.graph``, networkx): every edge's own path, coloured by family.
 
     Each edge stores the path that realises it (``data["path"]``) and its family
-    (``data["family"]``, E1 … E7, MATH.md §6); the edge is drawn as that path's centre
+    (``data["family"]``, E1 … E9 of ``mwr.graph``); the edge is drawn as that path's centre
     trajectory. Nodes (start ``I``, goal ``G`` and boundary vertices) are dots.
 
     Parameters
@@ -480,7 +484,12 @@ def draw_graph(ax, graph, *, families=None, lw=0.8, alpha=0.6, nodes=True, legen
 
 
 def graph_legend_handles(graph, *, families=None):
-    """One legend entry per edge family present in ``graph``, with its edge count."""
+    """One legend entry per edge family present in ``graph``, with its number of edges in ``graph``.
+
+    The graph keeps one edge per pair of vertices, the cheapest, so a family's count here can be
+    below its free-candidate count in ``Plan.counts`` (e.g. both placements of an E2 arch free, or
+    several free E6 words from start to goal, give one edge each).
+    """
     counts: dict[str, int] = {}
     for _, _, data in graph.edges(data=True):
         fam = data.get("family", "?")
@@ -601,7 +610,8 @@ def plot_plan(plan, scene, filename=None, *, graph=True, n_robots=6):
     """A figure of a :class:`mwr.Plan`: scene, graph by family, path by primitive, jump points; wheel speeds.
 
     Everything drawn comes from the plan: ``plan.graph`` (edges with their own paths and
-    families), ``plan.path`` (segments incl. boundary pieces), ``plan.jump_points``; the
+    families; the legend gives the number of graph edges per family, see
+    :func:`graph_legend_handles`), ``plan.path`` (segments incl. boundary pieces), ``plan.jump_points``; the
     obstacles from ``scene`` (the one that was planned in). An infeasible plan gives
     the scene alone with the reason in the title.
 
@@ -619,11 +629,14 @@ def plot_plan(plan, scene, filename=None, *, graph=True, n_robots=6):
                Line2D([], [], color="0.4", lw=0.9, ls=(0, (4, 2)), label=r"grown $\partial P_i$")]
     if graph and plan.graph.number_of_edges():
         draw_graph(ax, plan.graph, lw=0.6, alpha=0.45)
-        handles += graph_legend_handles(plan.graph)
+        # the counts are the graph's edges (one per vertex pair, the cheapest), not the free candidates of
+        # plan.counts that `mwr plan` prints; a heading entry says which
+        handles += [Line2D([], [], lw=0, label="graph edges per family:")] + graph_legend_handles(plan.graph)
     if feasible:
         robot = scene.robot
         draw_path(ax, plan.path, robot=robot, n_robots=n_robots, legend=False)
         draw_jump_points(ax, plan.jump_points, length=0.8 * robot.r)
+        handles += [Line2D([], [], lw=0, label="path, by primitive:")]
         handles += path_legend_handles(plan.path, robot=robot, n_robots=n_robots)
         if plan.jump_points:
             handles += _jump_point_handles()

@@ -18,7 +18,7 @@ def wheel_cost(u1, u2):
 
 
 def wheels_to_unicycle(u1, u2, b: float):
-    """Centre speed and turning rate ``v = (u1+u2)/2``, ``ω = (u2-u1)/(2b)`` (MATH.md §1)."""
+    """Centre speed and turning rate ``v = (u1+u2)/2``, ``ω = (u2-u1)/(2b)`` (docs/theory.md, "Model and cost")."""
     u1 = np.asarray(u1, dtype=float)
     u2 = np.asarray(u2, dtype=float)
     return 0.5 * (u1 + u2), (u2 - u1) / (2.0 * b)
@@ -67,7 +67,7 @@ class Robot:
         return u1 * self.f1(q) + u2 * self.f2(q)
 
     def cost_rate(self, u1, u2):
-        """``L = (|u1|+|u2|)/2``, which equals ``max(|v|, b|ω|)`` (MATH.md §1)."""
+        """``L = (|u1|+|u2|)/2``, which equals ``max(|v|, b|ω|)`` (docs/theory.md, "Model and cost")."""
         return wheel_cost(u1, u2)
 
     def to_unicycle(self, u1, u2):

@@ -1,7 +1,7 @@
 """ocp — the numerical counterpart of mwr (issue 5): CasADi/IPOPT cross-checks of the exact planner.
 
 * :mod:`ocp.transcription` — uniform grid, RK4 multiple shooting, u = p − n (linear L1
-  cost), obstacle constraints at nodes and RK4 half-steps (MATH.md §7): ``solve_uniform``,
+  cost), obstacle constraints at nodes and RK4 half-steps (docs/theory.md, "The numerical counterpart"): ``solve_uniform``,
   ``UniformOCP`` (build once, solve from many seeds).
 * :mod:`ocp.phase` — one phase per segment of a Path, exact closed-form flows, free
   durations, boundary pieces by entry/exit on ∂P: ``solve_phase``.
@@ -9,7 +9,7 @@
   separating-direction constraint n·p − h(n) ≥ r.
 * :mod:`ocp.seed` — initial guesses from any Path, interpolation, perturbations.
 * :mod:`ocp.costates` — λ(t) = 2μ from the defect multipliers, φ1, φ2, H.
-* :mod:`ocp.pmp` — MATH.md §3–5 conditions as a report with tolerances.
+* :mod:`ocp.pmp` — docs/theory.md, "The maximum principle inside the free space" and "Jump points and the paper's lemmas" conditions as a report with tolerances.
 * :mod:`ocp.multistart` — many seeds with a progress bar: anything cheaper than the graph?
 * :mod:`ocp.crosscheck` — graph plan vs OCPs in one call.
 * :mod:`ocp.verify` — exact flow of a grid control: is the grid solution a real path?

@@ -1,8 +1,8 @@
-"""Costates of the uniform-grid solution from the defect multipliers (MATH.md §3, §7).
+"""Costates of the uniform-grid solution from the defect multipliers (docs/theory.md, "The numerical counterpart").
 
-Convention (MATH.md §7, checked there numerically): with the defect written
+Convention (docs/theory.md, "The numerical counterpart", checked there numerically): with the defect written
 g_k = X_{k+1} − F(X_k, U_k) (:mod:`ocp.transcription`) and μ_k IPOPT's multiplier of g_k
-(CasADi's Lagrangian f + μᵀg), the costate of MATH.md §3 with λ0 = −2 is
+(CasADi's Lagrangian f + μᵀg), the costate of docs/theory.md, "The maximum principle inside the free space" with λ0 = −2 is
 
     λ(t_{k+1}) = +2 μ_k,        k = 0 … N−1
 
@@ -17,7 +17,7 @@ agrees to O(Δt). H_k = u1 φ1 + u2 φ2 − (|u1| + |u2|) (seed eq. 13).
 
 Normalisation: λ is scaled by s = 1/max|φ_i| over the free intervals (no node or
 half-step in contact), so that max|φ| = 1 there; s is reported (it is 1 to rounding when
-the convention above holds, MATH.md §7) and H is computed with the scaled λ and λ0 = −2.
+the convention above holds, docs/theory.md, "The numerical counterpart") and H is computed with the scaled λ and λ0 = −2.
 """
 
 from __future__ import annotations

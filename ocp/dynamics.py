@@ -1,4 +1,4 @@
-"""The model of MATH.md §1 in CasADi: q̇ = u1 f1(q) + u2 f2(q) and its RK4 step (one step per interval)."""
+"""The model of docs/theory.md, "Model and cost" in CasADi: q̇ = u1 f1(q) + u2 f2(q) and its RK4 step (one step per interval)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ __all__ = ["vector_field", "rk4_function"]
 
 
 def vector_field(q, u, b: float):
-    """ẋ = (u1+u2)/2 cos θ, ẏ = (u1+u2)/2 sin θ, θ̇ = (u2−u1)/(2b) (MATH.md §1)."""
+    """ẋ = (u1+u2)/2 cos θ, ẏ = (u1+u2)/2 sin θ, θ̇ = (u2−u1)/(2b) (docs/theory.md, "Model and cost")."""
     v = 0.5 * (u[0] + u[1])
     return ca.vertcat(v * ca.cos(q[2]), v * ca.sin(q[2]), (u[1] - u[0]) / (2.0 * b))
 

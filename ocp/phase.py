@@ -1,6 +1,6 @@
-"""The phase-structured transcription: one phase per segment of a given Path, free phase durations (MATH.md §7).
+"""The phase-structured transcription: one phase per segment of a given Path, free phase durations (docs/theory.md, "The numerical counterpart").
 
-A primitive segment (S, P, L, R of MATH.md §1) is a phase with its wheel speeds held at
+A primitive segment (S, P, L, R of docs/theory.md, "Model and cost") is a phase with its wheel speeds held at
 their saturated values (u1, u2) ∈ {0, ±1}² and a free duration τ_j ≥ 0. With constant
 wheels the flow is closed form (a translation, or a rotation about a pivot on the axle
 at offset ρ = 0, ±b), so the phase end state is exact in τ_j — no integration error:
@@ -12,7 +12,7 @@ at offset ρ = 0, ±b), so the phase end state is exact in τ_j — no integrati
 Cost rate (|u1| + |u2|)/2: 1 for S and P, 1/2 for swings.
 
 A boundary piece (kind "B", :mod:`mwr.boundary_motion`) follows ∂P_j at full speed with
-the heading tangent (Lemma 3); its cost is the arc length |Δs| (MATH.md §5). Its phase
+the heading tangent (Lemma 3); its cost is the arc length |Δs| (docs/theory.md, "Jump points and the paper's lemmas"). Its phase
 has two free variables, the entry and the exit position on ∂P_j, each on the boundary
 piece of ∂P_j (arc, edge or smooth curve) that holds it in the seed:
 

@@ -1,4 +1,4 @@
-"""The Pontryagin conditions of MATH.md §3–5 checked on a uniform-grid solution, as a structured report.
+"""The Pontryagin conditions of docs/theory.md, "The maximum principle inside the free space" and "Jump points and the paper's lemmas" checked on a uniform-grid solution, as a structured report.
 
 From :func:`ocp.costates.costates` (λ = 2μ, scaled so max|φ| = 1 on free intervals):
 
@@ -59,7 +59,7 @@ TOLERANCES = {
     "arc on graph path": 1e-2,  # distance of the arc's midpoint from the matched graph piece
     "jump along normal": 1e-2,  # touch contacts: |sin| between the jump of (λ1, λ2) and the normal of ∂P
 }
-"""Default tolerances of the checks (MATH.md §7 reports 1e-7 to 1e-5 at N = 400–600)."""
+"""Default tolerances of the checks (residuals of 1e-7 to 1e-5 were seen at N = 400–600)."""
 
 PIVOT_TOL = 1e-6
 """A contact run whose centre moves less than this (relative to max(1, r)) is a rotation in place on ∂P."""
@@ -217,7 +217,7 @@ def _runs(mask: np.ndarray):
 
 def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2, u_active: float = 1e-3,
                phi_gap: float = 1e-3, tolerances: dict | None = None, contact_tol: float = CONTACT_TOL) -> PMPReport:
-    """Check MATH.md §3–5 on ``res`` (module docstring); ``graph_path`` supplies the analytic constants."""
+    """Check docs/theory.md, "The maximum principle inside the free space" and "Jump points and the paper's lemmas" on ``res`` (module docstring); ``graph_path`` supplies the analytic constants."""
     tol = dict(TOLERANCES)
     tol.update(tolerances or {})
     cs = costates(res, contact_tol=contact_tol)
@@ -278,7 +278,7 @@ def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2,
             mid = X[(a0 + a1) // 2 + 1, :2]
             d = [float(np.min(np.hypot(*(pts[:, :2] - mid).T))) for _, _, pts in pieces]
             piece, ext, _ = pieces[int(np.argmin(d))]
-            if ext.kind != "loose":           # loose optima are not unique (MATH.md §2): no position match
+            if ext.kind != "loose":           # loose optima are not unique (docs/theory.md, "Model and cost"): no position match
                 checks.append(Check("arc on graph path", where, float(min(d)), tol["arc on graph path"]))
             label = piece.word
             if ext.residual <= 1e-6 and ext.max_abs_phi <= 1 + 1e-6:

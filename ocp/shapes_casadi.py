@@ -1,7 +1,7 @@
-"""Support functions of the mwr shapes in CasADi form, and the obstacle constraint m(q) ≥ 0 (MATH.md §7).
+"""Support functions of the mwr shapes in CasADi form, and the obstacle constraint m(q) ≥ 0 (docs/theory.md, "The numerical counterpart").
 
 For a convex obstacle O with support function h, the robot centred at p is clear of O
-by r exactly when (MATH.md §7, the separating-direction form)
+by r exactly when (docs/theory.md, "The numerical counterpart", the separating-direction form)
 
     ∃ α :  u(α)·p − h(α) ≥ r,          u(α) = (cos α, sin α),
 

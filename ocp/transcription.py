@@ -1,7 +1,7 @@
-"""The uniform-grid transcription of the minimum wheel-rotation problem (MATH.md §1, §7).
+"""The uniform-grid transcription of the minimum wheel-rotation problem (docs/theory.md, "Model and cost" and "The numerical counterpart").
 
 States q_k = (x, y, θ) on N+1 nodes t_k = kT/N, controls held constant on each interval
-and split u = p − n with p, n ∈ [0, 1]² so that the cost of MATH.md §1,
+and split u = p − n with p, n ∈ [0, 1]² so that the cost of docs/theory.md, "Model and cost",
 
     J ≈ Σ_k (p1 + n1 + p2 + n2)_k / 2 · Δt,        Δt = T/N,
 
@@ -9,16 +9,16 @@ is linear (at an optimum p_i n_i = 0, so this is Σ (|u1| + |u2|)/2 Δt exactly 
 piecewise-constant control). Dynamics by **RK4 multiple shooting**: one classical RK4
 step per interval (:mod:`ocp.dynamics`), with the defect written
 
-    g_k = X_{k+1} − F(X_k, U_k) = 0            (the sign convention of MATH.md §7)
+    g_k = X_{k+1} − F(X_k, U_k) = 0            (the sign convention of docs/theory.md, "The numerical counterpart")
 
 so that λ(t_{k+1}) = +2 μ_k (:mod:`ocp.costates`). Start and goal are fixed (the goal
 heading with the winding of the seed). The final time T is fixed and must be at least
 the seed path's duration at full wheel speed (cost is invariant to reparametrisation;
-a longer T leaves the speed profile non-unique, MATH.md §7).
+a longer T leaves the speed profile non-unique, docs/theory.md, "The numerical counterpart").
 
 Obstacles: m(q) ≥ 0 at every node **and at every RK4 half-step** F(X_k, U_k, Δt/2)
 (with nodes only the boundary arc degenerates into alternating steps and the cost comes
-out below the optimum: the trap of MATH.md §7), in the form of :mod:`ocp.shapes_casadi`
+out below the optimum: the trap of docs/theory.md, "The numerical counterpart"), in the form of :mod:`ocp.shapes_casadi`
 (closed form for discs, one separating angle per constrained point and obstacle
 otherwise).
 
@@ -108,7 +108,7 @@ class OCPResult:
 def discretisation_bound(res: OCPResult, scene: Scene) -> float:
     """Approximate upper bound on how far the grid solution may lie *below* the continuous optimum.
 
-    Two effects (MATH.md §7): (i) between constrained points (nodes and half-steps, at
+    Two effects (docs/theory.md, "The numerical counterpart"): (i) between constrained points (nodes and half-steps, at
     most ℓ/2 apart, ℓ = max_k |v_k| Δt) the path may cut a boundary arc of radius of
     curvature ≥ r (Proposition 1); a chord of an arc of angle δ = ℓ/(2r) saves rδ³/24, so
     over the contact length A (the length of the intervals with an end within ℓ²/(8r) of
@@ -165,7 +165,7 @@ class UniformOCP:
         Number of intervals (N + 1 nodes).
     half_steps : bool
         Impose the obstacle constraints at the RK4 half-steps too (default True; see
-        the module docstring — False reproduces the trap of MATH.md §7).
+        the module docstring — False reproduces the trap of docs/theory.md, "The numerical counterpart").
     ipopt_options : dict, optional
         Merged over :data:`DEFAULT_IPOPT`.
     margin : float, optional
@@ -389,7 +389,7 @@ class UniformOCP:
 def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = None, time_factor: float = 1.25,
                   half_steps: bool = True, ipopt_options=None, check_free: bool = True,
                   margin: float | None = None) -> OCPResult:
-    """Uniform-grid OCP from ``path.start`` to ``path``'s end, seeded from ``path`` (MATH.md §7).
+    """Uniform-grid OCP from ``path.start`` to ``path``'s end, seeded from ``path`` (docs/theory.md, "The numerical counterpart").
 
     Parameters
     ----------
@@ -404,7 +404,7 @@ def solve_uniform(scene: Scene, path: Path, *, N: int = 400, T: float | None = N
         ≥ 1 (default 1.25). With T equal to the seed's duration the horizon binds (the seed
         runs at full wheel speed) and the multipliers carry a time price: φ then leaves
         [−1, 1]. A slack T leaves the cost unchanged (reparametrisation) and gives the
-        costates of MATH.md §3.
+        costates of docs/theory.md, "The maximum principle inside the free space".
     half_steps, ipopt_options, margin : see :class:`UniformOCP`.
 
     Returns

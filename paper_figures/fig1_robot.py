@@ -2,7 +2,7 @@
 
 Drawn with :func:`mwr.plot.draw_robot` for an :class:`mwr.Robot`; the wheel positions
 come from :meth:`mwr.Robot.wheel_positions` (u1 is the left wheel, u2 the right one,
-MATH.md §1), and the two swing circles (radius b about either wheel, the L and R
+docs/theory.md, "Model and cost"), and the two swing circles (radius b about either wheel, the L and R
 primitives) from :meth:`mwr.Path.sample` of a full L and R swing.
 """
 

@@ -1,13 +1,13 @@
 """Seed Fig. 4: the equal-angle edge R L R L and its strip S± of width 2b·cos α < 2b.
 
-Computed, not drawn by hand: the k > 1 extremal of MATH.md §4 with α = arccos(1/k) is
+Computed, not drawn by hand: the k > 1 extremal of docs/theory.md, "The maximum principle inside the free space" with α = arccos(1/k) is
 built as an :class:`mwr.Path` of four swings of π/2 − α (two arches, ``R+ L- R- L+``:
 a cusp at each strip edge, none at the centreline crossing); :func:`mwr.extremal`
 returns its constants (c1, c2, c3), from which the centreline ℓ = {λ3 = c1 y − c2 x +
 c3 = 0} and the strip |δ| ≤ b/k are drawn. The figure checks what it shows: regime
 k > 1 with the same α, control-law residual ≈ 0, max |φ_i| = 1. The two boundaries
 ∂P_j, ∂P_k are grown capsules placed tangent to the path's end headings on the side it
-turns away from (the geometry of an E3 edge, MATH.md §6); :func:`mwr.path_clearance`
+turns away from (the geometry of an E3 edge); :func:`mwr.path_clearance`
 confirms the path is free among them. Right: φ1, φ2 along the path with the ±1 band.
 """
 
@@ -78,7 +78,7 @@ def make(out_dir=_common.OUT, fast: bool = False):
     path = equal_angle_path()
     ext = mwr.extremal(path, prefer="tight")
     if ext.regime != "k>1" or abs(ext.alpha - ALPHA) > 1e-9 or ext.residual > 1e-9 or ext.max_abs_phi > 1 + 1e-9:
-        raise RuntimeError(f"not the k > 1 extremal of MATH.md §4: {ext}")
+        raise RuntimeError(f"not the k > 1 extremal (alpha = arccos(1/k)): {ext}")
     obs = obstacles(path)
     clear = mwr.path_clearance(path, obs, R)
     if not clear.free:

@@ -1,7 +1,7 @@
 """Cost-to-go level sets of the obstacle-free problem for several headings.
 
 The minimum wheel rotation from q0 = (0, 0, 0) to every goal (x, y, θ) of a grid is
-:func:`mwr.free_distance` (the Reeds–Shepp length at turning radius b, MATH.md §2),
+:func:`mwr.free_distance` (the Reeds–Shepp length at turning radius b, docs/theory.md, "Model and cost"),
 evaluated in one vectorised call per goal heading θ; each panel shows its contours.
 The level sets are not round: sideways moves cost much more than moves along the
 heading, and the cost is continuous but not smooth (Hölder-½ near q0).

@@ -2,7 +2,7 @@
 
 :func:`mwr.plan` on the shipped scene ``mixed_shapes`` (a disc, a polygon, an ellipse,
 a superellipse, a capsule and a rounded box). Left: the graph ``Plan.graph`` with every
-edge drawn as its own stored path, coloured by family (E1 … E7 of MATH.md §6; the
+edge drawn as its own stored path, coloured by family (E1 … E7 of the paper's graph; the
 families are read from the graph, so new ones appear on their own). Right: the
 optimal path coloured by primitive (boundary pieces B too), footprints with wheels,
 and its jump points. Below: the wheel-speed commands u1(t), u2(t) and the switching

@@ -398,7 +398,8 @@ def test_validate_shipped_and_invalid_scenes(capsys):
     for name in mwr.scenes.names():
         assert cli.main(["validate", name]) == 0
         out = capsys.readouterr().out
-        assert out.startswith("ok:") and f"{len(mwr.scenes.load(name).obstacles)} obstacles" in out
+        n = len(mwr.scenes.load(name).obstacles)
+        assert out.startswith("ok:") and f"{n} obstacle{'' if n == 1 else 's'}," in out     # "1 obstacle"
     for name in mwr.scenes.invalid_names():      # one line per rule broken (issue 13): every overlapping pair
         assert cli.main(["validate", name]) == cli.EXIT_INPUT
         err = capsys.readouterr().err
@@ -416,7 +417,7 @@ def test_scenes_lists_every_shipped_scene(capsys):
     assert listed == mwr.scenes.names() + mwr.scenes.invalid_names()
     for name in mwr.scenes.names():
         n = len(mwr.scenes.load(name).obstacles)
-        assert re.search(rf"^{name}\s+{n} obstacles", out, re.M)
+        assert re.search(rf"^{name}\s+{n} obstacle{'' if n == 1 else 's'}\s", out, re.M)
 
 
 def _ocp_crosscheck_available() -> bool:

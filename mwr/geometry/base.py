@@ -8,7 +8,7 @@ of a point p to O is the exact identity
     sd(p, O) = max_θ ( p·u(θ) − h(θ) )
 
 (positive outside, minus the depth inside), and the seed's obstacle function is
-m(p) = sd(p, O) − r for the robot radius r (MATH.md §7).
+m(p) = sd(p, O) − r for the robot radius r (docs/theory.md, "The numerical counterpart").
 
 A new shape needs ``support``, ``support_d``, ``pieces``, ``area``, ``perimeter``,
 ``moved`` and ``to_dict``; everything else (the grown boundary, distances, collision,

@@ -1,4 +1,4 @@
-"""The nonholonomic visibility graph (MATH.md §6): tangents, vertices and edge families E1–E7."""
+"""The nonholonomic visibility graph (the paper's §V, completed): tangents, vertices and edge families E1–E7."""
 
 from .tangents import Tangent, common_tangents
 

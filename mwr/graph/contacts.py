@@ -1,4 +1,4 @@
-"""Contact edges (E8, beyond MATH.md §6): drive into ∂P_j, rotate in place at the contact, go on.
+"""Contact edges (E8, beyond the paper's graph): drive into ∂P_j, rotate in place at the contact, go on.
 
 Found by the OCP cross-check on the seed's Fig. 4 scene (a strip narrower than 2b): the
 optimum there is ``L+ S+ R+ P- L-`` (2.7066891; uniform OCP 2.7066889 at N = 800) — a

@@ -1,4 +1,4 @@
-"""Candidate edges of the nonholonomic visibility graph (MATH.md §6), before collision checks.
+"""Candidate edges of the nonholonomic visibility graph (the paper's §V, completed), before collision checks.
 
 Vertices are ``"I"``, ``"G"`` and boundary configurations ``Vertex(obstacle, s, c)``: the
 point of ∂P_obstacle at arc length s with heading τ(s) (c = +1) or τ(s) + π (c = −1).
@@ -306,7 +306,7 @@ class ReversalGroup:
 
 def reversal_groups(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, b: float, *, tangents=None,
                     fractions=(0.0, 1.0, 0.5, 0.25, 0.75), _verts=None) -> list[ReversalGroup]:
-    """E2: (p_j, θ) → (p_k, θ + π) by S_{d1} · arch · S_{d3}, d1 + d3 = |p_k − p_j| − 2b (MATH.md §6).
+    """E2: (p_j, θ) → (p_k, θ + π) by S_{d1} · arch · S_{d3}, d1 + d3 = |p_k − p_j| − 2b (the paper's §V; no straight between the swings).
 
     One group per tangent orientation with |p_k − p_j| ≥ 2b; the placements are both
     arch sides times ``fractions`` (d1 = f · (|p_k − p_j| − 2b)); the planner keeps the

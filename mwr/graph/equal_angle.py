@@ -1,4 +1,4 @@
-"""E3: equal-angle swing edges between two boundaries (MATH.md §4 k > 1, §6 E3; seed Fig. 4).
+"""E3: equal-angle swing edges between two boundaries (the k > 1 extremals of docs/theory.md, "The maximum principle inside the free space"; seed Fig. 4).
 
 A tight extremal with k > 1 crosses its centreline ℓ at the angle α = arccos(1/k) and
 swings between ℓ and the strip edge |δ| = b cos α; an *arch* is two swings of π/2 − α
@@ -18,7 +18,7 @@ edge) and none after the even ones (the crossings of ℓ): ``C|C`` for n = 1, th
 if it ends at ``p_k`` tangent to ∂P_k (to 1e-9), so a root that is not realised by an
 arch is dropped rather than trusted.
 
-MATH.md §6: n = 1 is RS-optimal between its ends, n ≥ 2 never is, so n ≥ 2 edges can
+Checked numerically: n = 1 is RS-optimal between its ends, n ≥ 2 never is, so n ≥ 2 edges can
 only matter where every cheaper free path collides; both are generated (``n_max``),
 collision is checked by the caller.
 

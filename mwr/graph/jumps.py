@@ -1,4 +1,4 @@
-"""E5 start and goal edges by the first-variation condition (MATH.md §5–6).
+"""E5 start and goal edges by the first-variation condition (docs/theory.md, "Jump points and the paper's lemmas"; the paper's §V).
 
 For a terminal configuration q (the start, or the goal read backwards) and a boundary
 ∂P_j, let ``F_w(s)`` be the cost of RS candidate w (one of the 44 of
@@ -9,7 +9,7 @@ reaches ∂P_j at s and then follows it in the direction σ = ±1 costs
 optimal jump point ``g_σ(s) = F_w(s) − σ s`` is stationary — ``F_w'(s) = σ``, the
 jump condition of §5 — and, the variation being two-sided, a local minimum. The
 jump points are therefore the local minima of g_σ for every (w, c, σ). This one
-construction covers every arrival shape of MATH.md §6 E5 (``C S`` tangents,
+construction covers every arrival shape of E5 (``C S`` tangents,
 ``C|C_{π/2} S``, k > 1 swing arrivals, and longer words), generic over the shape:
 it needs only ``point(s)`` and ``heading(s)`` of the grown boundary.
 

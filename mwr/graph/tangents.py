@@ -1,4 +1,4 @@
-"""Common tangent lines of two convex sets grown by radii (the bitangents of MATH.md §6, E1).
+"""Common tangent lines of two convex sets grown by radii (the E1 bitangents of the paper's graph).
 
 A line with unit normal u(φ) and offset c is {x : x·u(φ) = c}. It supports A ⊕ disc(ρA)
 with the set on its negative side when c = h_A(φ) + ρA. Hence, for disjoint convex sets,

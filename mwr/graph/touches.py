@@ -1,4 +1,4 @@
-"""Touch edges (E9, beyond MATH.md §6): a start word and a goal word meeting on ∂P_j without boundary travel.
+"""Touch edges (E9, beyond the paper's graph): a start word and a goal word meeting on ∂P_j without boundary travel.
 
 A free path can reach ∂P_j tangentially and leave it at once — a *touch*: the robot's
 disc grazes P_j in the middle of a swing or a straight. Through a touch at arc length s

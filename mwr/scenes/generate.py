@@ -3,7 +3,7 @@
 Obstacles of mixed types are placed one at a time, uniformly in a square whose side
 grows like sqrt(n) (constant density), each rejected and redrawn while its grown
 obstacle would meet one already placed (the method needs the grown obstacles
-pairwise disjoint, MATH.md §6); start and goal are drawn near the left and the right
+pairwise disjoint, docs/theory.md, "Model and cost"); start and goal are drawn near the left and the right
 side of the square (so that the obstacles are in the way) with clearance ≥ ``margin``
 from every grown obstacle and uniform headings. The result is a validated :class:`mwr.Scene`; the same seed
 gives the same scene.
