@@ -432,18 +432,21 @@ def test_scene_scaled_by_1e12():
 @pytest.mark.parametrize("name", ["single_disc", "two_discs", "polygons", "mixed_shapes"])
 @pytest.mark.parametrize("scale", [1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9])
 def test_plans_are_invariant_under_motion_and_scaling_full(name, scale):
+    # a shift d leaves positions rounded by ulp(d) ≈ 1.1e-16·d, a cost change of about that over a cost
+    # ~10·scale: 1e-9 relative needs d ≲ 1e8·scale (exactly representable images go farther, below)
+    far = min(1e7 * scale, 1e9)
     for angle, shift, turns in ((0.0, (0.0, 0.0), 0.0), (0.7, (3 * scale, -2 * scale), 1e15),
-                                (-2.5, (1e9 * min(scale, 1.0), 1e9 * min(scale, 1.0)), -1e9)):
-        if scale < 1.0 and shift[0] >= 1e9 * scale and name != "single_disc":
-            continue
+                                (-2.5, (far, far), -1e9)):
         _check_invariance(name, scale, angle, shift, turns)
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("k", [-20, -10, 0, 10, 30])
 @pytest.mark.parametrize("shift", [(1e9, 0.0), (-1e9, 1e9), (1e6, -1e6)])
-def test_far_from_the_origin_full(shift):
+def test_far_from_the_origin_full(k, shift):
+    # dyadic scenes scaled by 2^k stay exact after a shift by 1e9 (their numbers are multiples of 2^(k-2))
     for name in ("single_disc", "dyadic"):
-        _check_invariance(name, 1.0, 0.0, shift, 1e15)
+        _check_invariance(name, 2.0 ** k, 0.0, shift, 1e15)
 
 
 # --- stated caps on the planner's grids -----------------------------------------------------------
