@@ -478,3 +478,22 @@ def test_chain_search_off_and_bad_values(capsys):
     assert cli.main(["plan", "single_disc", "--chain-search", "2"]) == 2
     _, err = capsys.readouterr()
     assert "--chain-search" in err and "SAMPLES,HEADINGS" in err and "Traceback" not in err
+
+
+def test_plan_summary_counts_graph_edges_like_the_plot_legend(capsys):
+    """Issue 16: the summary's ``graph:`` line gives the graph's edges per family (the --plot legend's counts), the
+    ``edges:`` line the free candidates per family, which can be more (one graph edge per vertex pair)."""
+    from mwr import plot
+
+    assert cli.main(["plan", "mixed_shapes"]) == 0
+    out = capsys.readouterr().out
+    graph_line = next(line for line in out.splitlines() if line.startswith("graph:"))
+    printed = dict((k, int(v)) for k, v in re.findall(r"(E\d+) (\d+)(?:,|$)", graph_line.split("cheapest):")[1]))
+    plan = mwr.plan(mwr.scenes.load("mixed_shapes"))
+    legend = {h.get_label().split()[0]: int(h.get_label().rsplit("(", 1)[1].rstrip(")"))
+              for h in plot.graph_legend_handles(plan.graph)}
+    assert printed == legend and sum(printed.values()) == plan.graph.number_of_edges()
+    edges_line = next(line for line in out.splitlines() if line.startswith("edges:"))
+    for fam, n in printed.items():
+        free = int(re.search(rf"\b{fam} (\d+)/\d+", edges_line).group(1))
+        assert n <= free

@@ -37,7 +37,8 @@ def _build(out: pathlib.Path, *, figures: str, execute: bool, timeout: float) ->
     pytest.importorskip("mkdocs_jupyter")
     pytest.importorskip("latex2mathml")
     env = {**os.environ, "MWR_DOCS_FIGURES": figures, "MWR_DOCS_EXECUTE": "true" if execute else "false",
-           "MPLBACKEND": "Agg", "NO_MKDOCS_2_WARNING": "1"}
+           "NO_MKDOCS_2_WARNING": "1"}
+    env.pop("MPLBACKEND", None)     # the notebooks' kernel must keep its inline backend, or no figure is shown
     res = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(out)],
                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout)
     assert res.returncode == 0, f"mkdocs build --strict failed:\n{res.stdout[-4000:]}\n{res.stderr[-8000:]}"

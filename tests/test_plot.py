@@ -200,3 +200,21 @@ def test_animation_frames_follow_the_path(tmp_path):
         plt.close(anim._fig)
     with pytest.raises(ValueError):
         plot.animate_path(plan.path, scene.robot, frames=1)
+
+
+def test_edge_families_and_primitive_kinds_never_share_a_colour():
+    """Issue 16: E1 edges and S segments were both #1f77b4; the two palettes (and the goal's red) are disjoint."""
+    import matplotlib.colors
+
+    kinds = {matplotlib.colors.to_hex(c) for c in plot.KIND_COLORS.values()}
+    families = [matplotlib.colors.to_hex(c) for c in plot.FAMILY_COLORS.values()]
+    assert len(set(families)) == len(families) and len(kinds) == len(plot.KIND_COLORS)
+    assert not kinds & set(families)
+
+
+def test_plot_plan_legend_says_what_it_counts(planned):
+    scene, plan = planned
+    fig = plot.plot_plan(plan, scene)
+    labels = [t.get_text() for leg in fig.legends for t in leg.get_texts()]
+    assert "graph edges per family:" in labels and "path, by primitive:" in labels
+    __import__("matplotlib.pyplot").pyplot.close(fig)
