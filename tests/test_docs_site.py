@@ -8,6 +8,9 @@
   (Playwright's Python package driving Debian's ``/usr/bin/chromium``; skipped with the
   reason when either is missing): the formulas are MathML with a size on screen, no ``$$``
   or ``\\(`` is visible, no image is broken.
+* ``test_docs_python_blocks_run`` / ``test_docs_json_blocks_parse``: every Python block of the
+  site's pages runs (those also in the README run in ``tests/test_docs.py``) and every JSON
+  block is a loadable scene or a sweep spec.
 * ``test_full_site_with_figures_and_executed_notebooks`` (slow): the site as published,
   figures made (``fast``) and notebooks executed at build time, checked in the browser:
   every gallery image and the notebooks' figures load.
@@ -72,6 +75,47 @@ def test_site_builds_strict(quick_site):
         assert "$$" not in text and "arithmatex" not in text, f"raw LaTeX on {page}"
     gallery = (quick_site / "gallery/index.html").read_text()
     assert "MWR_DOCS_FIGURES=off" in gallery and "fig4_equal_angle.py" in gallery
+
+
+def _doc_blocks(lang: str, dedupe: bool = True) -> list[tuple[str, str]]:
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    found = []
+    for f in sorted((ROOT / "docs").glob("*.md")):
+        if f.name == "theory.md":          # the lead's page; its commands are checked by the tests it names
+            continue
+        for block in re.findall(rf"```{lang}\n(.*?)```", f.read_text(), flags=re.S):
+            if not dedupe or block not in readme:        # the README's blocks run in tests/test_docs.py
+                found.append((f.name, block))
+    return found
+
+
+@pytest.mark.parametrize("page,block", _doc_blocks("python"), ids=lambda v: v if v.endswith(".md") else "")
+def test_docs_python_blocks_run(page, block, tmp_path, monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.chdir(tmp_path)            # the blocks write their figures to the working directory
+    if "import ocp" in block:
+        pytest.importorskip("casadi")
+    if "mwr.sweep" in block:
+        pytest.importorskip("dask.distributed")
+    exec(compile(block, page, "exec"), {})
+    __import__("matplotlib.pyplot").pyplot.close("all")
+
+
+def test_docs_json_blocks_parse():
+    import json
+
+    import mwr
+
+    blocks = _doc_blocks("json", dedupe=False)
+    assert len(blocks) >= 2                # the scene file and the sweep spec
+    for page, block in blocks:
+        doc = json.loads(block)
+        if "robot" in doc:
+            assert mwr.load_scene(doc).obstacles
+        else:
+            assert doc["scenes"] and doc["queries"]
 
 
 def test_import_mwr_keeps_plot_lazy():
