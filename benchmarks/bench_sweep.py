@@ -6,7 +6,8 @@ headings (at most 60 expansions), as in ``notebooks/05_experiments.ipynb``. Prin
 queries per second of both runs — the cluster's without and with its start-up (worker
 processes spawned and mwr imported in each) — their ratio, and whether the two tables agree
 row by row (every column but timings and the worker). Throughput on a shared machine
-depends on its load, printed too.
+depends on its load, printed too; so the planner's CPU time per query is printed as well,
+and the ratio it implies for workers with a free core each (an estimate, labelled so).
 
 Run: ``python benchmarks/bench_sweep.py [--queries 160] [--rounds 2] [--workers N] [--scheduler ADDRESS]``
 (needs ``pip install -e ".[sweep]"``; default workers: one per core).
@@ -78,14 +79,16 @@ def main() -> None:
     client.run(lambda: __import__("mwr.sweep"))              # the workers' imports, part of the start-up
     t_start = time.perf_counter() - t0
     print(f"{where}: start-up {t_start:.1f} s (spawn, import mwr)")
-    t_alone = t_run = 0.0
+    t_alone = t_run = cpu_alone = cpu_run = 0.0
     agree = True
+    workers = len(client.scheduler_info()["workers"])
     try:
         for k in range(args.rounds):
             t0 = time.perf_counter()
             alone = sweep(spec, workers=0, progress=False)
             dt = time.perf_counter() - t0
             t_alone += dt
+            cpu_alone += alone["time_plan_cpu"].sum()
             n = len(alone)
             print(f"round {k + 1} in-process: {n} queries in {dt:6.1f} s  {n / dt:6.2f} queries/s  "
                   f"(planner wall {alone['time_plan'].sum():.1f} s, CPU {alone['time_plan_cpu'].sum():.1f} s)")
@@ -93,6 +96,7 @@ def main() -> None:
             spread = sweep(spec, client=client, progress=False)
             dt = time.perf_counter() - t0
             t_run += dt
+            cpu_run += spread["time_plan_cpu"].sum()
             print(f"round {k + 1} cluster:    {n} queries in {dt:6.1f} s  {n / dt:6.2f} queries/s  "
                   f"(planner wall {spread['time_plan'].sum():.1f} s, CPU {spread['time_plan_cpu'].sum():.1f} s)"
                   f"; load {load()}")
@@ -107,6 +111,11 @@ def main() -> None:
     print(f"throughput ratio cluster / in-process: {t_alone / t_run:.2f} ({t_alone / (t_run + t_start):.2f} with "
           f"start-up)")
     print(f"tables agree row by row (costs to 1e-12): {'yes' if agree else 'NO'}")
+    # where the machine is shared, the measured ratio is bounded by the CPU share this session gets (Linux
+    # autogroup gives a share per session, however many processes it runs); the planner's CPU time is not
+    print(f"planner CPU per query: in-process {1e3 * cpu_alone / n_all:.1f} ms, on a worker {1e3 * cpu_run / n_all:.1f} ms; "
+          f"with a free core per worker the ratio would be about {workers * cpu_alone / cpu_run:.2f} "
+          f"(an estimate from CPU times, not a measurement)")
 
 
 if __name__ == "__main__":
