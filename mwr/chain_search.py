@@ -387,6 +387,7 @@ def _detour_bound(scene) -> DetourBound:
 _CODE = {"S": 0, "P": 1, "L": 2, "R": 3}
 _PIVOT = np.array([0.0, 0.0, 1.0, -1.0])
 _TURN = np.array([0.0, 1.0, 1.0, -1.0])
+_WORD_CODE = np.array([[_CODE[c] for c in cand.kinds] + [0] * (5 - len(cand.kinds)) for cand in CANDIDATES])
 
 
 class _RSRows:
@@ -395,17 +396,17 @@ class _RSRows:
     def __init__(self, qa: np.ndarray, qb: np.ndarray, b: float, index=None):
         self.b = b
         self.qa = qa
-        costs = candidate_costs(qa, qb, b)
-        self.best = np.argmin(np.where(np.isnan(costs), np.inf, costs), axis=1)
-        if index is not None:               # a given word per row (−1: the shortest)
-            self.best = np.where(np.asarray(index, dtype=int) >= 0, index, self.best)
+        if index is not None and np.all(np.asarray(index) >= 0):     # a given word per row
+            self.best = np.asarray(index, dtype=int)
+        else:
+            costs = candidate_costs(qa, qb, b)
+            self.best = np.argmin(np.where(np.isnan(costs), np.inf, costs), axis=1)
+            if index is not None:               # a given word per row (−1: the shortest)
+                self.best = np.where(np.asarray(index, dtype=int) >= 0, index, self.best)
         x, y, phi = (np.ascontiguousarray(v, dtype=float) for v in to_local(qa, qb, b))
         unit = candidate_amounts(self.best, x, y, phi)
-        words = [CANDIDATES[k].kinds for k in self.best.tolist()]
         m = len(qa)
-        self.code = np.zeros((m, 5), dtype=int)
-        for i, w in enumerate(words):
-            self.code[i, :len(w)] = [_CODE[c] for c in w]
+        self.code = _WORD_CODE[self.best]
         self.valid = np.isfinite(unit) & (unit != 0.0)
         self.amount = np.where(self.valid, np.where(self.code == 0, unit * b, unit), 0.0)
         self.start = np.empty((m, 6, 3))

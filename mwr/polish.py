@@ -283,8 +283,8 @@ def _penalised_descent(chain: Chain, scene, x_free: np.ndarray, scale: np.ndarra
     x, fx = x_free.copy(), float(v0[0])
     n = len(x)
     t, D = 1.0, _directions(chain, scale)
-    for _ in range(200):
-        if t <= 1e-8:
+    for _ in range(120):
+        if t <= 1e-6:           # the feasible descent that follows refines to 1e-8
             break
         X = np.vstack([x + t * D, x - t * D])
         v, _ = F(X)
