@@ -3,7 +3,7 @@
 ::
 
     mwr sweep SPEC.json [-o OUT.parquet|OUT.csv] [--workers N] [--scheduler ADDRESS] [--no-resume]
-                        [--limit K] [--check-ocp] [--ompl SECONDS[,SECONDS...]] [--quiet]
+                        [--limit K] [--checkpoint SECONDS] [--check-ocp] [--ompl SECONDS[,SECONDS...]] [--quiet]
 
 Runs on a local Dask cluster with one worker process per core by default, on a running
 Dask cluster with ``--scheduler ADDRESS``, or in this process with ``--workers 0``. The
@@ -47,6 +47,16 @@ def _limit(text: str) -> int:
     return n
 
 
+def _seconds(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds ≥ 0, got {text!r}") from None
+    if not 0 <= v < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number of seconds ≥ 0, got {text!r}")
+    return v
+
+
 def _budgets(text: str) -> list[float]:
     out = []
     for part in text.split(","):
@@ -76,6 +86,8 @@ def add_sweep_parser(sub) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="address of a running Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--no-resume", action="store_true", help="start afresh: replace the output instead of resuming")
     p.add_argument("--limit", type=_limit, metavar="K", help="stop after K new rows (run again to go on)")
+    p.add_argument("--checkpoint", type=_seconds, default=2.0, metavar="SECONDS",
+                   help="seconds between writes of the output while running (default 2; 0: after every row)")
     p.add_argument("--check-ocp", action="store_true", help="add the OCP cross-check's columns (ocp.crosscheck)")
     p.add_argument("--ompl", type=_budgets, metavar="SECONDS",
                    help="add OMPL's cost at these budgets (comma-separated seconds; needs ompl)")
@@ -98,7 +110,7 @@ def _sweep(args) -> int:
         frame = sweep(args.spec, out, format=fmt, workers=args.workers, scheduler=args.scheduler,
                       resume=not args.no_resume, limit=args.limit, progress=None if not args.quiet else False,
                       check_ocp=True if args.check_ocp else None, ompl=args.ompl,
-                      on_row=lambda row: planned.append(row["key"]))
+                      on_row=lambda row: planned.append(row["key"]), checkpoint=args.checkpoint)
     except KeyboardInterrupt:
         done = read_table(out, fmt)
         print(f"mwr: interrupted: {0 if done is None else len(done)} rows in {out}; run the same command again to "

@@ -291,7 +291,8 @@ def test_killed_command_resumes_to_the_uninterrupted_table(in_process, tmp_path)
     spec = tmp_path / "forty.json"
     spec.write_text(json.dumps(SPEC40))
     out = tmp_path / "forty.parquet"
-    argv = [sys.executable, "-m", "mwr", "sweep", str(spec), "-o", str(out), "--workers", "0", "--quiet"]
+    argv = [sys.executable, "-m", "mwr", "sweep", str(spec), "-o", str(out), "--workers", "0", "--quiet",
+            "--checkpoint", "0"]                   # the output rewritten after every row
     proc = subprocess.Popen(argv, cwd=tmp_path)
     try:
         deadline = time.monotonic() + 300
@@ -304,5 +305,5 @@ def test_killed_command_resumes_to_the_uninterrupted_table(in_process, tmp_path)
     part = read_table(out)                     # written atomically: a complete table, whenever the kill came
     assert 0 < len(part) < len(in_process)
     assert list(part["key"]) == list(in_process["key"][:len(part)])
-    assert subprocess.run(argv, cwd=tmp_path).returncode == 0
+    assert subprocess.run(argv[:-2], cwd=tmp_path).returncode == 0
     assert_same_rows(read_table(out), in_process)
