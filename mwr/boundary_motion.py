@@ -1,4 +1,5 @@
-"""Motion along the boundary of a grown obstacle, as a path segment (seed §IV-D, docs/theory.md, "Jump points and the paper's lemmas").
+"""Motion along the boundary of a grown obstacle, as a path segment (seed §IV-D;
+docs/theory.md, "Jump points and the paper's lemmas").
 
 On ∂P the heading stays tangent (Lemma 3): θ = τ(s) (the CCW tangent) or τ(s) + π.
 With s the arc length, dθ/ds = κ(s) ∈ [0, 1/r] and a centre speed ds/dt, the wheels are

@@ -1,4 +1,5 @@
-"""Pontryagin data of free paths: the constants (c1, c2, c3), the class, φ1 and φ2 (docs/theory.md, "The maximum principle inside the free space").
+"""Pontryagin data of free paths: the constants (c1, c2, c3), the class, φ1 and φ2
+(docs/theory.md, "The maximum principle inside the free space").
 
 With λ0 = −2 the costate is λ = (c1, c2, λ3), λ3 = c1 y − c2 x + c3 (seed eq. 18), and
 

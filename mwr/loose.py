@@ -1,4 +1,5 @@
-"""Loose optimal paths: one turning direction, cost b·|Δθ| (docs/theory.md, "The maximum principle inside the free space", seed §IV-E).
+"""Loose optimal paths: one turning direction, cost b·|Δθ|
+(docs/theory.md, "The maximum principle inside the free space", seed §IV-E).
 
 A motion that only turns one way with |v| ≤ b|ω| rotates about points on the axle;
 with the pivot at signed offset ρ ∈ [−b, b] along the left normal, the centre moves

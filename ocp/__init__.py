@@ -9,7 +9,8 @@
   separating-direction constraint n·p − h(n) ≥ r.
 * :mod:`ocp.seed` — initial guesses from any Path, interpolation, perturbations.
 * :mod:`ocp.costates` — λ(t) = 2μ from the defect multipliers, φ1, φ2, H.
-* :mod:`ocp.pmp` — docs/theory.md, "The maximum principle inside the free space" and "Jump points and the paper's lemmas" conditions as a report with tolerances.
+* :mod:`ocp.pmp` — the conditions of docs/theory.md, "The maximum principle inside the free
+  space" and "Jump points and the paper's lemmas", as a report with tolerances.
 * :mod:`ocp.multistart` — many seeds with a progress bar: anything cheaper than the graph?
 * :mod:`ocp.crosscheck` — graph plan vs OCPs in one call.
 * :mod:`ocp.verify` — exact flow of a grid control: is the grid solution a real path?

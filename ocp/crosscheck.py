@@ -1,4 +1,5 @@
-"""Graph plan versus OCP in one call: costs, gaps, PMP residuals, jump points, solve times (docs/theory.md, "The numerical counterpart").
+"""Graph plan versus OCP in one call: costs, gaps, PMP residuals, jump points, solve times
+(docs/theory.md, "The numerical counterpart").
 
 ``crosscheck(plan, scene)`` runs the uniform-grid OCP (:mod:`ocp.transcription`) at two
 resolutions and the phase OCP (:mod:`ocp.phase`), all seeded from ``plan.path``, the PMP

@@ -1,4 +1,7 @@
-"""The model of docs/theory.md, "Model and cost" in CasADi: q̇ = u1 f1(q) + u2 f2(q) and its RK4 step (one step per interval)."""
+"""The model of docs/theory.md, "Model and cost" in CasADi: q̇ = u1 f1(q) + u2 f2(q) and its RK4 step.
+
+One RK4 step per interval.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""Multi-start search on the uniform grid: can any seed find a path cheaper than the graph's? (docs/theory.md, "The numerical counterpart")
+"""Multi-start search on the uniform grid: can any seed find a path cheaper than the graph's?
+(docs/theory.md, "The numerical counterpart")
 
 Seeds (all on one horizon T = ``time_factor`` × the longest path seed's duration):
 

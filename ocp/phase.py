@@ -1,4 +1,5 @@
-"""The phase-structured transcription: one phase per segment of a given Path, free phase durations (docs/theory.md, "The numerical counterpart").
+"""The phase-structured transcription: one phase per segment of a given Path, free phase durations
+(docs/theory.md, "The numerical counterpart").
 
 A primitive segment (S, P, L, R of docs/theory.md, "Model and cost") is a phase with its wheel speeds held at
 their saturated values (u1, u2) ∈ {0, ±1}² and a free duration τ_j ≥ 0. With constant

@@ -1,4 +1,7 @@
-"""The Pontryagin conditions of docs/theory.md, "The maximum principle inside the free space" and "Jump points and the paper's lemmas" checked on a uniform-grid solution, as a structured report.
+"""The Pontryagin conditions checked on a uniform-grid solution, as a structured report.
+
+The conditions are those of docs/theory.md, "The maximum principle inside the free space" and
+"Jump points and the paper's lemmas".
 
 From :func:`ocp.costates.costates` (λ = 2μ, scaled so max|φ| = 1 on free intervals):
 
@@ -217,7 +220,7 @@ def _runs(mask: np.ndarray):
 
 def pmp_report(res: OCPResult, graph_path: Path | None = None, *, trim: int = 2, u_active: float = 1e-3,
                phi_gap: float = 1e-3, tolerances: dict | None = None, contact_tol: float = CONTACT_TOL) -> PMPReport:
-    """Check docs/theory.md, "The maximum principle inside the free space" and "Jump points and the paper's lemmas" on ``res`` (module docstring); ``graph_path`` supplies the analytic constants."""
+    """Check the conditions of the module docstring on ``res``; ``graph_path`` supplies the analytic constants."""
     tol = dict(TOLERANCES)
     tol.update(tolerances or {})
     cs = costates(res, contact_tol=contact_tol)

@@ -1,4 +1,5 @@
-"""Initial guesses on a uniform grid: a Path sampled in time, or a plain interpolation (docs/theory.md, "The numerical counterpart").
+"""Initial guesses on a uniform grid: a Path sampled in time, or a plain interpolation
+(docs/theory.md, "The numerical counterpart").
 
 A path of duration D (at full wheel speed) is run slowed down to the OCP horizon T ≥ D:
 q_k = q(t_k·D/T) with t_k = kT/N, and the wheel speeds are the path's scaled by D/T,

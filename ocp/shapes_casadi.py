@@ -1,4 +1,5 @@
-"""Support functions of the mwr shapes in CasADi form, and the obstacle constraint m(q) ≥ 0 (docs/theory.md, "The numerical counterpart").
+"""Support functions of the mwr shapes in CasADi form, and the obstacle constraint m(q) ≥ 0
+(docs/theory.md, "The numerical counterpart").
 
 For a convex obstacle O with support function h, the robot centred at p is clear of O
 by r exactly when (docs/theory.md, "The numerical counterpart", the separating-direction form)

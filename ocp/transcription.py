@@ -1,4 +1,5 @@
-"""The uniform-grid transcription of the minimum wheel-rotation problem (docs/theory.md, "Model and cost" and "The numerical counterpart").
+"""The uniform-grid transcription of the minimum wheel-rotation problem
+(docs/theory.md, "Model and cost" and "The numerical counterpart").
 
 States q_k = (x, y, θ) on N+1 nodes t_k = kT/N, controls held constant on each interval
 and split u = p − n with p, n ∈ [0, 1]² so that the cost of docs/theory.md, "Model and cost",

@@ -1,4 +1,5 @@
-"""Independent check of a grid solution: the exact flow of its piecewise-constant control (docs/theory.md, "Model and cost").
+"""Independent check of a grid solution: the exact flow of its piecewise-constant control
+(docs/theory.md, "Model and cost").
 
 On an interval with constant wheels (u1, u2) the motion is closed form — a translation
 (ω = 0) or a rotation about the instantaneous centre (v/ω to the left) — so the control

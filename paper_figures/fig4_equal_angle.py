@@ -1,6 +1,7 @@
 """Seed Fig. 4: the equal-angle edge R L R L and its strip S± of width 2b·cos α < 2b.
 
-Computed, not drawn by hand: the k > 1 extremal of docs/theory.md, "The maximum principle inside the free space" with α = arccos(1/k) is
+Computed, not drawn by hand: the k > 1 extremal of docs/theory.md, "The maximum principle inside the free
+space" with α = arccos(1/k) is
 built as an :class:`mwr.Path` of four swings of π/2 − α (two arches, ``R+ L- R- L+``:
 a cusp at each strip edge, none at the centreline crossing); :func:`mwr.extremal`
 returns its constants (c1, c2, c3), from which the centreline ℓ = {λ3 = c1 y − c2 x +

@@ -1,4 +1,5 @@
-"""Boundary pieces of a convex shape, ordered by outward-normal angle (docs/theory.md, "Jump points and the paper's lemmas", seed eq. 5).
+"""Boundary pieces of a convex shape, ordered by outward-normal angle
+(docs/theory.md, "Jump points and the paper's lemmas", seed eq. 5).
 
 A convex curve is traversed counter-clockwise as its outward normal angle θ grows. Every
 shape describes its boundary ∂O as a sequence of pieces covering normal angles

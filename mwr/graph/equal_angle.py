@@ -1,4 +1,5 @@
-"""E3: equal-angle swing edges between two boundaries (the k > 1 extremals of docs/theory.md, "The maximum principle inside the free space"; seed Fig. 4).
+"""E3: equal-angle swing edges between two boundaries
+(the k > 1 extremals of docs/theory.md, "The maximum principle inside the free space"; seed Fig. 4).
 
 A tight extremal with k > 1 crosses its centreline ℓ at the angle α = arccos(1/k) and
 swings between ℓ and the strip edge |δ| = b cos α; an *arch* is two swings of π/2 − α

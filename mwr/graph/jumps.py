@@ -1,4 +1,5 @@
-"""E5 start and goal edges by the first-variation condition (docs/theory.md, "Jump points and the paper's lemmas"; the paper's §V).
+"""E5 start and goal edges by the first-variation condition
+(docs/theory.md, "Jump points and the paper's lemmas"; the paper's §V).
 
 For a terminal configuration q (the start, or the goal read backwards) and a boundary
 ∂P_j, let ``F_w(s)`` be the cost of RS candidate w (one of the 44 of
