@@ -96,3 +96,23 @@ def test_multistart_finds_nothing_cheaper(seed):
     ms = ocp.multistart(sc, p, n_seeds=10, N=200, progress=False)
     assert len(ms.runs) == 10 and ms.feasible, ms.table()
     assert not ms.cheaper, ms.table()
+
+
+@pytest.mark.slow
+def test_thorough_mode_closes_an_ocp_gap_the_default_leaves():
+    """Scene 25 (near start): the default plan is 0.8 % above the OCP; ``thorough=True`` is within the OCP's bound.
+
+    The OCP (seeded from the default plan) is the independent reference: the thorough
+    plan is exact (``check_plan``), never dearer than the default one, and the OCP
+    finds nothing cheaper than it beyond its discretisation bound.
+    """
+    ocp = pytest.importorskip("ocp")
+    sc = adversarial_scene(25)
+    default = mwr.plan(sc, cache=False)
+    res = ocp.solve_uniform(sc, default.path, N=300, time_factor=1.5)
+    assert res.success
+    assert res.cost < default.cost - res.discretisation_bound() - 1e-9       # the gap the default leaves
+    thorough = mwr.plan(sc, cache=False, thorough=True)
+    check_plan(sc, thorough)
+    assert thorough.cost <= default.cost
+    assert res.cost >= thorough.cost - res.discretisation_bound() - 1e-9

@@ -380,3 +380,16 @@ def test_search_alternatives_leave_the_answer_and_come_after_it(shipped_plans):
         costs = [c.cost(sc) for c in more.alternatives]
         assert all(c >= more.cost - 1e-9 for c in costs)
         assert all(c.path(sc) is None or c.path(sc).cost <= p.cost * 1.2 + 1e-9 for c in more.alternatives)
+
+
+@pytest.mark.parametrize("name", ["fig4_equal_angle", "two_discs"])
+def test_thorough_plans_are_exact_and_never_dearer(shipped_plans, name):
+    sc, _ = shipped_plans[name]
+    default = mwr.plan(sc, cache=False)
+    thorough = mwr.plan(sc, cache=False, thorough=True)
+    assert thorough.status == "optimal"
+    _segments_free(thorough.path, sc)
+    assert np.allclose(thorough.path.junctions[-1][:2], sc.goal[:2], atol=1e-9)
+    assert heading_error(thorough.path.junctions[-1][2], sc.goal[2]) <= 1e-9
+    assert thorough.cost <= default.cost + 1e-12
+    assert thorough.cost == pytest.approx(sum(s.cost(sc.robot.b) for s in thorough.path.segments), rel=1e-12)
