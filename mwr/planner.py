@@ -1,4 +1,7 @@
-"""The exact planner: the nonholonomic visibility graph and its shortest path (MATH.md §5–6).
+"""The exact planner: the nonholonomic visibility graph and its shortest path.
+
+The theory is in docs/theory.md, "Jump points and the paper's lemmas" and "The planner's
+completion stage".
 
 ``plan(scene, start, goal)`` builds the graph of :mod:`mwr.graph.edges`,
 :mod:`mwr.graph.equal_angle`, :mod:`mwr.graph.jumps`, :mod:`mwr.graph.contacts` and
@@ -711,7 +714,7 @@ def _through_bound(pool: CandidatePool, q0, q1, b: float) -> np.ndarray:
 
     Such a path runs from q_I to one end of the edge, along it, and from the other end
     to q_G; each part costs at least the obstacle-free optimum between its end
-    configurations, the RS distance d (MATH.md §2): the bound is
+    configurations, the RS distance d (docs/theory.md, "Model and cost"): the bound is
     ``cost + min(d(q_I, start) + d(end, q_G), d(q_I, end) + d(start, q_G))``. Consecutive
     edges of a graph path meet only to within ``_JUNCTION_TOL``, and d grows like
     √(b·gap) there (a sideways shift), so 1e-3·√b — ten such gaps of the largest size

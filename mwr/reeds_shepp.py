@@ -1,4 +1,4 @@
-"""The exact obstacle-free optimum: Reeds–Shepp paths with turning radius b (MATH.md §2).
+"""The exact obstacle-free optimum: Reeds–Shepp paths with turning radius b (docs/theory.md, "Model and cost").
 
 Minimum wheel rotation without obstacles equals the Reeds–Shepp (RS) length at
 turning radius b, and an RS-optimal word read as swings (``L±``, ``R±``, the RS arcs)
@@ -387,7 +387,7 @@ def _check(q0, q1, b):
 def free_distance(q0, q1, b):
     """Minimum wheel rotation between two configurations without obstacles.
 
-    Equals the Reeds–Shepp length at turning radius ``b`` (MATH.md §2).
+    Equals the Reeds–Shepp length at turning radius ``b`` (docs/theory.md, "Model and cost").
 
     Parameters
     ----------
@@ -462,7 +462,7 @@ def free_paths(q0, q1, b: float, *, tol: float = 1e-9, max_cost: float = math.in
 
     All of them reach ``q1`` exactly; only the first is guaranteed optimal. Words that
     coincide after dropping zero-length segments (amounts within ``tol``) are listed once.
-    The graph's edge family E6 (MATH.md §6) uses the non-shortest ones. With ``max_cost``,
+    The graph's edge family E6 (:mod:`mwr.graph.edges`) uses the non-shortest ones. With ``max_cost``,
     only the words costing at most that are built (their cost is known from the amounts).
     """
     q0, x, y, phi, b = _one_pair(q0, q1, b)
