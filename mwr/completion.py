@@ -157,16 +157,14 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     Steps 1b–3 are repeated from the new best path while a round improves it (at most
     ``rounds``): a chain found by the search brings contacts of its own to restart from
     and to sample at. The last search run is the one the certificate reports. With
-    ``thorough``, every polish is penalised (:func:`mwr.polish.polish`), the search's
-    :data:`ALTERNATIVES` are polished too, and step 5 runs.
+    ``thorough``, the rounds are run a second time from their answer with every polish
+    penalised (:func:`mwr.polish.polish`) and the search's :data:`ALTERNATIVES` polished
+    too, then step 5 runs — so a thorough answer is never dearer than the default one.
     """
-    def polish_(chain):
-        return polish(chain, scene, penalised=thorough)
-
     t0 = time.perf_counter()
     families_cost = path.cost
     chain0 = Chain.from_path(path, scene)
-    pol0 = polish_(chain0)
+    pol0 = polish(chain0, scene)
     best, source, best_chain, grad = path, "families", chain0, pol0.gradient_norm
     if pol0.path is not None and pol0.path.cost < _gain(best):
         best, source, best_chain = pol0.path, "polish", pol0.chain
@@ -174,45 +172,57 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     t1 = time.perf_counter()
     search = None
     t_restart = t_search = t_polish = 0.0
-    for _ in range(max(1, int(rounds))):
-        before = best.cost
-        ta = time.perf_counter()
-        if families is not None:
-            for cand in _restarts(scene, best, q0, q1, families):
-                pol = polish_(Chain.from_path(cand, scene))
-                for p, ch, gr in ((cand, None, math.nan), (pol.path, pol.chain, pol.gradient_norm)):
-                    if p is not None and p.cost < _gain(best):
-                        best, source, best_chain, grad = p, "restart", ch or Chain.from_path(p, scene), gr
-        tb = time.perf_counter()
-        t_restart += tb - ta
-        if resolution is None or not scene.obstacles:
-            break
-        # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
-        bound = best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost)
-        search = chain_search(scene, q0, q1, bound=bound, resolution=resolution,
-                              extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions,
-                              explore=bound * (1.0 + EXPLORE), alternatives=ALTERNATIVES if thorough else 0)
-        tc = time.perf_counter()
-        t_search += tc - tb
-        if search.path is not None and search.path.cost < _gain(best):
-            best, source, best_chain, grad = search.path, "chain search", search.chain, math.nan
-        starts = ((search.chain,) if search.chain is not None else ()) + tuple(search.alternatives)
-        for ch in starts:
-            pol = polish_(ch)
-            if pol.path is not None and pol.path.cost < _gain(best):
-                best, source, best_chain, grad = pol.path, "chain search", pol.chain, pol.gradient_norm
-        t_polish += time.perf_counter() - tc
-        if not best.cost < before - 1e-12 * (1.0 + before):
-            break              # this round found nothing: its search certifies the answer at its resolution
+
+    def take(p, src, ch, gr):
+        """Keep ``p`` if it is cheaper than the best by more than the gain threshold."""
+        nonlocal best, source, best_chain, grad
+        if p is not None and p.cost < _gain(best):
+            best, source, best_chain, grad = p, src, ch if ch is not None else Chain.from_path(p, scene), gr
+
+    def run_rounds(penalised: bool) -> None:
+        nonlocal search, t_restart, t_search, t_polish
+        for _ in range(max(1, int(rounds))):
+            before = best.cost
+            ta = time.perf_counter()
+            if families is not None:
+                for cand in _restarts(scene, best, q0, q1, families):
+                    pol = polish(Chain.from_path(cand, scene), scene, penalised=penalised)
+                    take(cand, "restart", None, math.nan)
+                    take(pol.path, "restart", pol.chain, pol.gradient_norm)
+            tb = time.perf_counter()
+            t_restart += tb - ta
+            if resolution is None or not scene.obstacles:
+                break
+            # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
+            bound = best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost)
+            search = chain_search(scene, q0, q1, bound=bound, resolution=resolution,
+                                  extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions,
+                                  explore=bound * (1.0 + EXPLORE), alternatives=ALTERNATIVES if penalised else 0)
+            tc = time.perf_counter()
+            t_search += tc - tb
+            if search.path is not None:
+                take(search.path, "chain search", search.chain, math.nan)
+            for ch in ((search.chain,) if search.chain is not None else ()) + tuple(search.alternatives):
+                pol = polish(ch, scene, penalised=penalised)
+                take(pol.path, "chain search", pol.chain, pol.gradient_norm)
+            t_polish += time.perf_counter() - tc
+            if not best.cost < before - 1e-12 * (1.0 + before):
+                break              # this round found nothing: its search certifies the answer at its resolution
+
+    run_rounds(False)
     if thorough:
+        td = time.perf_counter()
+        pol = polish(best_chain, scene, penalised=True)
+        take(pol.path, source if source != "families" else "polish", pol.chain, pol.gradient_norm)
+        t_polish += time.perf_counter() - td
+        run_rounds(True)
         # structural moves: a contact the polish left in place but that no longer carries the path is dropped
         td = time.perf_counter()
         for ch in _drops(best_chain):
-            pol = polish_(ch)
-            if pol.path is not None and pol.path.cost < _gain(best):
-                best, source, best_chain, grad = pol.path, "polish", pol.chain, pol.gradient_norm
+            pol = polish(ch, scene, penalised=True)
+            take(pol.path, "polish", pol.chain, pol.gradient_norm)
         t_polish += time.perf_counter() - td
     if math.isnan(grad):
-        grad = polish_(best_chain).gradient_norm
+        grad = polish(best_chain, scene).gradient_norm
     timings = {"polish": (t1 - t0) + t_polish, "restarts": t_restart, "chain_search": t_search}
     return Completion(best, source, families_cost, polished, search, best_chain, grad, resolution, timings)
