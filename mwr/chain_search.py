@@ -416,13 +416,7 @@ class _RSRows:
 
     def surely_colliding(self, scene, per_segment: int = 4) -> np.ndarray:
         """True where a point of the word's trace (``per_segment`` per segment) is inside an obstacle: exact, one-sided."""
-        f = (np.arange(per_segment) + 0.5) / per_segment
-        q = self.start[:, :5, None, :]
-        pts = _advance(np.broadcast_to(q, q.shape[:2] + (per_segment, 3)).reshape(-1, 3),
-                       np.repeat(self.code.ravel(), per_segment), (self.amount[:, :, None] * f).ravel(), self.b)
-        m = np.asarray(scene.clearance(pts[:, :2])).reshape(len(self.qa), 5, per_segment)
-        m = np.where(self.valid[:, :, None], m, np.inf)
-        return np.any(m < -1e-9, axis=(1, 2))
+        return self.depth(scene, per_segment) > 1e-9
 
     def depth(self, scene, per_segment: int = 12) -> np.ndarray:
         """Largest depth (≥ 0) of the word's sampled trace (``per_segment`` points a segment) inside an obstacle."""
