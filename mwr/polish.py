@@ -5,18 +5,22 @@ For a chain of fixed combinatorics (:mod:`mwr.chain`) the cost
     J(x) = Σ_k d_RS(departure_k, arrival_{k+1}) + Σ_k cost(event_k)
 
 is an exact function of the events' continuous parameters x (s_a, s_b of an arc; s of
-a touch; s, θ_a, θ_b of a rotation), evaluated with the closed-form RS distance (one
-vectorised call for many x, :func:`batch_cost`), so the free pieces' words may change as
-x moves. J has kinks (a word's segment vanishing, the optimal word changing, a junction
+a touch; s and the unpinned headings θ_a, θ_b of a rotation), evaluated with the
+closed-form RS distance (one vectorised call for many x, :func:`batch_cost`), so the free
+pieces' words may change as x moves — except for a piece whose word the chain fixes
+(``Chain.words``), which costs that word's closed form. J has kinks (a word's segment vanishing, the optimal word changing, a junction
 of a boundary's pieces), and its unconstrained minimum usually cuts into an obstacle
 (shortening an arc makes the free piece before it enter P). So :func:`polish` descends
 by a compass search from the given (free) chain that accepts a step only where the
-chain's RS-optimal words stay collision-free, each round evaluating all 2n moves in one
-call, refining the step by 4 down to 1e-8 of its start; then takes up to 20 BFGS steps
+chain's words stay collision-free, each round evaluating all moves in one call (every
+coordinate, and per rotation the diagonals θ_a ± θ_b, so that a cusp can open), refining the step by 4 down to 1e-8 of its start; then takes up to 20 BFGS steps
 on central differences from there (accepted only if free). A chain whose own words
 collide is minimised without the constraint (BFGS, then the compass search) and the
 result kept only if free. A result is accepted only if the chain's exact path
-(:meth:`~mwr.chain.Chain.path`) passes the exact collision check and is cheaper.
+(:meth:`~mwr.chain.Chain.path`) passes the exact collision check and is cheaper. With
+``penalised=True`` a descent on J + μ·(exact depth of each piece's word in the obstacles),
+each piece taking the best of its four cheapest words, follows where the feasible descent
+jams on a constraint active at the optimum (:func:`_penalised_descent`).
 
 Stationarity is the jump condition of the first variation (seed §IV-B; F'(s) = ±1 at
 arc ends and touches, and ∂J/∂s = ∂J/∂θ_a = ∂J/∂θ_b = 0 at a rotation):
