@@ -384,4 +384,6 @@ def _gradient(f, x: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """Central differences of the batched objective ``f`` at x (one call)."""
     n = len(x)
     v = f(np.vstack([x + h * np.eye(n), x - h * np.eye(n)]))
-    return (v[:n] - v[n:]) / (2 * h)
+    with np.errstate(invalid="ignore"):          # a fixed word that stops existing: J = inf, a wall
+        g = (v[:n] - v[n:]) / (2 * h)
+    return np.where(np.isfinite(g), g, np.inf)
