@@ -27,24 +27,21 @@ from pathlib import Path as FsPath
 __all__ = ["add_sweep_parser"]
 
 
-def _workers(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of workers (an integer ≥ 0), got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected a number of workers ≥ 0 (0: in this process), got {n}")
-    return n
+def _count(what: str, hint: str = ""):
+    """An argparse type: an integer ≥ 0 counting ``what`` (``hint`` explains 0)."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number of {what} (an integer ≥ 0), got {text!r}") from None
+        if n < 0:
+            raise argparse.ArgumentTypeError(f"expected a number of {what} ≥ 0{hint}, got {n}")
+        return n
+    return parse
 
 
-def _limit(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of rows (an integer ≥ 0), got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected a number of rows ≥ 0, got {n}")
-    return n
+_workers = _count("workers", " (0: in this process)")
+_limit = _count("rows")
 
 
 def _seconds(text: str) -> float:
