@@ -14,11 +14,14 @@
 * :mod:`ocp.multistart` — many seeds with a progress bar: anything cheaper than the graph?
 * :mod:`ocp.crosscheck` — graph plan vs OCPs in one call.
 * :mod:`ocp.verify` — exact flow of a grid control: is the grid solution a real path?
+* :mod:`ocp.bound` — how far a grid solution may lie below the continuous optimum
+  (a posteriori, from the exact flow's end error and dip and the NLP's sensitivities).
 
 It imports mwr; mwr never imports it (nor CasADi). Errors are :mod:`mwr.errors` members
 (:mod:`ocp.errors`); IPOPT failures are reported in results (``status``, ``success``).
 """
 
+from .bound import a_posteriori_bound, a_priori_bound, bound_terms
 from .costates import Costates, costates
 from .crosscheck import CrossCheck, crosscheck
 from .errors import OcpError, OcpInputError, UnsupportedShapeError
@@ -33,4 +36,5 @@ from .verify import Rollout, rollout
 __all__ = ["solve_uniform", "UniformOCP", "OCPResult", "discretisation_bound", "solve_phase", "PhaseOCP",
            "PhaseResult", "Seed", "seed_from_path", "interpolation_seed", "perturbed_seed", "costates", "Costates",
            "pmp_report", "PMPReport", "multistart", "MultiStartResult", "crosscheck", "CrossCheck",
-           "casadi_support", "rollout", "Rollout", "UnsupportedShapeError", "OcpInputError", "OcpError"]
+           "casadi_support", "rollout", "Rollout", "a_posteriori_bound", "a_priori_bound", "bound_terms",
+           "UnsupportedShapeError", "OcpInputError", "OcpError"]

@@ -25,8 +25,10 @@ otherwise).
 
 This is an approximation of the continuous problem, from both sides: switch times sit on
 the grid (cost above the optimum) and the constraint is imposed at 2N+1 points only, so
-a path may cut a boundary arc between them (cost below). :func:`discretisation_bound`
-states an (approximate) bound on the second effect.
+a path may cut a boundary arc between them, and RK4 is not the exact flow (cost below).
+:func:`ocp.bound.discretisation_bound` estimates how far below, a posteriori, from the
+exact flow's end error and dip and the NLP's sensitivities (``mu`` and
+``radius_sensitivity``).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ from mwr.path import Path
 from mwr.scene import Scene
 
 from . import validate as _v
+from .bound import discretisation_bound
 from .dynamics import rk4_function
 from .errors import OcpInputError
 from .seed import Seed, seed_from_path
@@ -65,7 +68,11 @@ class OCPResult:
     ``status`` is IPOPT's return status (e.g. "Solve_Succeeded"); ``success`` is True
     only for a converged solve. Nothing is hidden: a failed solve still carries its
     last iterate. ``U`` holds the wheel speeds u = p − n per interval; ``mu`` the
-    multipliers of the defects g_k (N, 3); ``X_half`` the RK4 half-step states.
+    multipliers of the defects g_k (N, 3); ``X_half`` the RK4 half-step states;
+    ``radius_sensitivity`` S_r = ∂J_N/∂r, the first-order change of the grid optimum with
+    the robot radius, Σ_i ν_i ∂g_i/∂r over the obstacle constraints g_i ≥ 0 with IPOPT's
+    multipliers ν_i (CasADi's sign: ν ≤ 0 on an active lower bound; ∂g_i/∂r = −1 for the
+    separating-direction form, −2(R + r) for a disc's |p − c|² − (R + r)²), so S_r ≥ 0.
     """
 
     status: str
@@ -88,6 +95,7 @@ class OCPResult:
     rounds: int = 1
     n_constraints: int = 0
     verified: bool = True
+    radius_sensitivity: float = 0.0
 
     @property
     def dt(self) -> float:
@@ -99,50 +107,12 @@ class OCPResult:
         return float(0.5 * np.sum(np.abs(self.U)) * self.dt)
 
     def discretisation_bound(self) -> float:
+        """:func:`ocp.bound.discretisation_bound` of this solution (the a-posteriori estimate)."""
         return discretisation_bound(self, self.problem.scene)
 
     def __str__(self) -> str:
         return (f"uniform OCP N={self.N} T={self.T:.4g}: {self.status} cost={self.cost:.10g} "
                 f"iters={self.iterations} solve={self.solve_time:.2f}s")
-
-
-def discretisation_bound(res: OCPResult, scene: Scene) -> float:
-    """Approximate upper bound on how far the grid solution may lie *below* the continuous optimum.
-
-    Two effects (docs/theory.md, "The numerical counterpart"): (i) between constrained points (nodes and half-steps, at
-    most ℓ/2 apart, ℓ = max_k |v_k| Δt) the path may cut a boundary arc of radius of
-    curvature ≥ r (Proposition 1); a chord of an arc of angle δ = ℓ/(2r) saves rδ³/24, so
-    over the contact length A (the length of the intervals with an end within ℓ²/(8r) of
-    some ∂P_j — four times the sagitta (ℓ/2)²/(8r) of such a chord; points farther out
-    cannot be ends of a cutting chord) the saving is ≤ A (ℓ/2)² / (24 r²); (ii) the RK4 local error
-    for a turn rate ≤ 1/b is of order Δt (Δt/b)⁴/120 per step; (iii) where the path touches an
-    obstacle without following it (a swing or a rotation against ∂P) the exact flow of the
-    grid control dips into P by d between constrained points (measured by
-    :func:`ocp.verify.rollout`); the path is feasible for the obstacles shrunk by d, which
-    shortens a path by at most d per radian it turns about them, so (iii) = d·(Θ + 2) with
-    Θ = Σ|ω|Δt the total turning. Bound = 4·[(i) + T(Δt/b)⁴/120] + (iii) + 1e-8·J
-    (IPOPT's tolerance). The factor 4 is a safety margin, not derived: this is
-    a stated heuristic, not a proof.
-    """
-    b, r = scene.robot.b, scene.robot.r
-    dt = res.T / res.N
-    v = 0.5 * np.abs(res.U[:, 0] + res.U[:, 1])
-    ell = float(np.max(v)) * dt if len(v) else 0.0
-    J = abs(res.cost)
-    chord = 0.0
-    if scene.obstacles and len(v):
-        m = np.asarray(scene.clearance(res.X[:, :2]), dtype=float)
-        near = np.minimum(m[:-1], m[1:]) <= ell * ell / (8.0 * r) + 1e-9   # may cut ∂P (4× the sagitta)
-        contact = float(np.sum(v[near]) * dt)
-        chord = contact * (0.5 * ell) ** 2 / (24.0 * r * r)
-    rk4 = res.T * (dt / b) ** 4 / 120.0
-    dip_term = 0.0
-    if scene.obstacles and len(v):
-        from .verify import rollout                      # (iii): measured dip of the exact flow
-        dip = max(0.0, -rollout(res, per_interval=16).min_clearance)
-        turning = float(np.sum(np.abs(res.U[:, 1] - res.U[:, 0])) / (2.0 * b) * dt)
-        dip_term = dip * (turning + 2.0)
-    return 4.0 * (chord + rk4) + dip_term + 1e-8 * J
 
 
 class UniformOCP:
@@ -225,6 +195,7 @@ class UniformOCP:
         Xh = Fm(X[:, :-1], P - Q, ca.repmat(0.5 * dt, 1, N))
         g = [ca.vec(X[:, 1:] - Xn)]
         lbg, ubg = [np.zeros(3 * N)], [np.zeros(3 * N)]
+        dgdr = []                                       # ∂g/∂r of every obstacle row (for radius_sensitivity)
         angles, layout = [], []
         for j, (sup, disc) in enumerate(self.supports):
             for where, pts, mask in (("node", X, mask_node[j]), ("half", Xh, mask_half[j])):
@@ -242,6 +213,7 @@ class UniformOCP:
                     g.append(ca.vec(expr))
                     lbg.append(np.zeros(n))
                     ubg.append(np.full(n, np.inf))
+                    dgdr.append(np.full(n, -2.0 * (sup.const + r) if disc else -1.0))
         w = ca.vertcat(ca.vec(X), ca.vec(P), ca.vec(Q), *angles)
         f = ca.sum1(ca.sum2(P + Q)) * 0.5 * dt
         gg = ca.vertcat(*g)
@@ -253,7 +225,8 @@ class UniformOCP:
         lbx[o:o + 4 * N] = 0.0
         ubx[o:o + 4 * N] = 1.0
         built = {"solver": solver, "layout": layout, "lbg": np.concatenate(lbg), "ubg": np.concatenate(ubg),
-                 "lbx": lbx, "ubx": ubx, "n_constraints": int(gg.numel()) - 3 * N}
+                 "lbx": lbx, "ubx": ubx, "n_constraints": int(gg.numel()) - 3 * N,
+                 "dgdr": np.concatenate(dgdr) if dgdr else np.zeros(0)}
         if len(self._cache) > 8:
             self._cache.clear()
         self._cache[key] = built
@@ -384,6 +357,7 @@ class UniformOCP:
         res.rounds = rounds
         res.n_constraints = built["n_constraints"]
         res.verified = verified
+        res.radius_sensitivity = float(lam[3 * N:] @ built["dgdr"])
         return res
 
 

@@ -3,19 +3,22 @@
 The bound is the slack of every "the OCP found nothing cheaper" check: it claims the grid
 solution lies at most that far *below* the continuous optimum.  Here the optimum is known
 without the OCP — the closed-form Reeds–Shepp distance at radius b for obstacle-free
-queries, and the certified plan of ``single_disc`` (exhaustive chain search; it is also
-the taut-string closed form of ``tests/test_reference.py``) — so the gap J* − J_N is
-measured at N and 2N and compared with the bound of each solution.
+queries, the taut-string length of the one- and two-disc scenes of
+``tests/test_reference.py`` (computed there from tangent lines and arcs alone), and the
+certified plan of the shipped ``single_disc`` — so the gap J* − J_N is measured at N and
+2N and compared with the bound of each solution.
 
-Measured when this file was written (uniform OCP seeded from the optimum, default
-T = 1.25·duration): the gap falls as N⁻⁴ (×14–16 per doubling), e.g. 2.4e-5 → 1.7e-6 at
-N = 10 → 20 on the first free pair and 6.0e-6 → 4.0e-7 at N = 25 → 50 on single_disc; the
-bound is never below it, but it is 6e3–9e3 times the gap in free space and 6e4–1.3e5
-times on single_disc (N = 25–100).  The issue asks for at most 10×: that does not hold
-(``test_the_bound_is_within_ten_times_the_gap`` is a strict xfail with these figures; the
-bound is sound here but loose — reported to the lead).  What is asserted: soundness at N
-and 2N, the N⁻⁴ order of the gap, and the measured looseness as an envelope (a bound
-grown by a large factor, or one that stops depending on N, fails here).
+The bound (ocp/bound.py) is 2·E + 1e-8·|J_N| with E = |μ_xy||δ_xy| + |μ_θ||δ_θ| + S_r·d,
+the first-order estimate of V(q_g) − V_{r−d}(q_e) from the exact flow's end error δ and
+dip d and the NLP's sensitivities μ_{N−1} (to the goal) and S_r (to the robot radius).
+Its two sensitivities are checked here against independent derivatives: the RS distance
+to the exact flow's end (free space) and the closed form's derivative in the radius.
+
+Measured when this file was written (seeded from the optimum, T = 1.25·duration): the
+gap falls as N⁻⁴ (×12–17 per doubling); E/gap is 1.05–1.35 and bound/gap 2.1–3.3 at the
+default cases below, E/gap up to 1.64 and bound/gap up to 6.9 (single_disc, N = 100, a gap
+of 2.4e-8) in the slow ones (``pytest tests/test_ocp_bound.py -m "slow or not slow" -s``
+prints them); the a-priori bound of earlier versions was 6e3–6e5 times the gap there.
 """
 
 from __future__ import annotations
@@ -28,11 +31,10 @@ import pytest
 import mwr
 import ocp
 from tests.conftest import random_pairs
+from tests.test_reference import CASES, ROBOT, _optimum, _scene
 
 B = 0.5
 FREE = mwr.Scene(mwr.Robot(B, 0.6), [])
-# bound / gap measured at most 1.3e5 (single_disc, N = 100; at N ≥ 50 its gap 2.4e-8 is down to IPOPT's tolerance); the envelope leaves a factor ~2 for other machines
-ENVELOPE = 3e5
 
 
 def _free_pair(k):
@@ -40,72 +42,121 @@ def _free_pair(k):
     return q0[k], q1[k]
 
 
+def _grown(name, dr=0.0):
+    centres, radii, _, _ = CASES[name]
+    return [(np.array(c), rr + ROBOT.r + dr) for c, rr in zip(centres, radii)]
+
+
 @functools.lru_cache(maxsize=None)
-def _measured(case, N):
-    """(gap J* − J_N, bound, J*) of the uniform OCP at N, seeded from the known optimum."""
+def _case(case):
+    """(scene, seed path, known optimum J*) of a case."""
     if case == "single_disc":
         sc = mwr.scenes.load("single_disc")
         p = mwr.plan(sc)
         assert p.certificate.exhaustive          # the optimum is certified, not just planned
-        best, path = p.cost, p.path
-    else:
-        q0, q1 = _free_pair(int(case.split("_")[1]))
-        sc = FREE
-        best = float(mwr.free_distance(q0, q1, B))
-        path = mwr.shortest_free_path(q0, q1, B)
+        return sc, p.path, p.cost
+    if case in CASES:
+        centres, radii, a, b = CASES[case]
+        sc, length = _scene(ROBOT, centres, radii, a, b, _grown(case))
+        p = mwr.plan(sc)
+        assert abs(p.cost - length) <= 1e-9      # the seed is the closed-form optimum (tests/test_reference.py)
+        return sc, p.path, length
+    q0, q1 = _free_pair(int(case.split("_")[1]))
+    return FREE, mwr.shortest_free_path(q0, q1, B), float(mwr.free_distance(q0, q1, B))
+
+
+@functools.lru_cache(maxsize=None)
+def _measured(case, N):
+    """(gap J* − J_N, bound, J*, terms, result) of the uniform OCP at N, seeded from the known optimum."""
+    sc, path, best = _case(case)
     res = ocp.solve_uniform(sc, path, N=N)
     assert res.success, (case, N, res.status)
     bound = ocp.discretisation_bound(res, sc)
     assert bound == res.discretisation_bound()
-    return best - res.cost, bound, best
+    return best - res.cost, bound, best, ocp.bound_terms(res), res
 
 
 def _check(case, N):
-    (g1, b1, J), (g2, b2, _) = _measured(case, N), _measured(case, 2 * N)
-    # the gaps are measurable (above IPOPT's tolerance 1e-8·J), so the comparisons below mean something
-    assert g1 > 10e-8 * J and g2 > 2e-8 * J, (case, g1, g2)
-    assert b1 >= g1 and b2 >= g2, (case, N, g1, b1, g2, b2)               # sound at N and at 2N
-    assert 8 <= g1 / g2 <= 32, (case, g1 / g2)                              # the gap is O(N⁻⁴) (16 per doubling)
-    assert 8 <= b1 / b2 <= 32, (case, b1 / b2)                              # and so is the bound
-    assert b1 <= ENVELOPE * g1 and b2 <= ENVELOPE * g2, (case, b1 / g1, b2 / g2)
+    rows = [_measured(case, n) for n in (N, 2 * N)]
+    (g1, _, J, _, _), (g2, _, _, _, _) = rows
+    for n, (g, bound, _, t, _) in zip((N, 2 * N), rows):
+        print(f"{case} N={n}: gap {g:.3e}  E/gap {t['estimate'] / g:.3f}  bound/gap {bound / g:.2f}")
+        # the gap is ten times the solve's noise (|J* − J_N| ≤ 1.4e-9 ≈ 2e-10·J measured at N = 80–100, where
+        # the discretisation error is below it), so the ratios below compare the bound with a real gap
+        assert g > 2e-9 * J, (case, n, g, J)
+        assert bound >= g, (case, n, g, bound)                                  # never below the observed gap
+        assert bound <= 10 * g, (case, n, bound / g)                            # and at most 10 times it
+        assert t["estimate"] >= g, (case, n, t["estimate"] / g)                 # the factor 2 is a margin here
+    assert 8 <= g1 / g2 <= 32, (case, g1 / g2)                                  # the gap is O(N⁻⁴)
 
 
-@pytest.mark.parametrize("case, N", [("free_0", 10), ("single_disc", 25)])
-def test_the_bound_covers_the_measured_gap(case, N):
+@pytest.mark.parametrize("case, N", [("free_0", 10), ("free_0", 20), ("one_disc", 20), ("two_discs", 20),
+                                     ("single_disc", 25)])
+def test_the_bound_is_between_the_gap_and_ten_times_it(case, N):
     _check(case, N)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("case, N", [("free_0", 20), ("free_1", 10), ("free_1", 20), ("free_3", 10)])
-def test_the_bound_covers_the_measured_gap_more_cases(case, N):
+@pytest.mark.parametrize("case, N", [("free_1", 10), ("free_1", 20), ("free_3", 10), ("one_disc", 10),
+                                     ("two_discs", 25), ("single_disc", 50)])
+def test_the_bound_is_between_the_gap_and_ten_times_it_more_cases(case, N):
     _check(case, N)
 
 
-@pytest.mark.xfail(strict=True, reason="discretisation_bound is sound but 6e3-1.3e5 times the measured gap "
-                                       "(issue 17 asks for at most 10x); reported, not fixed")
-def test_the_bound_is_within_ten_times_the_gap():
-    for case, N in (("free_0", 10), ("single_disc", 25)):
-        g, bound, _ = _measured(case, N)
-        assert bound <= 10 * g, (case, N, bound / g)
-
-
 @pytest.mark.parametrize("k", [0, 1])
-def test_the_free_gap_is_the_exact_flows_end_error(k):
-    """Where the looseness comes from: without obstacles the gap is the RK4 error itself — the exact flow of the
-    grid control (ocp.rollout) ends ε from the goal with ε within 0.5–2× the gap (measured 0.9–1.1 at N = 10,
-    20, 40), while the bound's a-priori RK4 term 4·T(Δt/b)⁴/120 is ~1e4 times it. A bound built on the measured
-    ε (and the measured dip, which on single_disc is 1.2–2× the gap) could meet the 10× of the issue."""
+def test_the_end_sensitivity_is_the_gradient_of_the_value(k):
+    """Without obstacles V(q) is the RS distance (closed form), and the exact flow of the grid control is a real
+    path to its end q_e of cost J_N, so J_N ≥ V(q_e) and the gap is at most V(q_g) − V(q_e) — exactly, with no
+    assumption. The bound's end term replaces that difference by μ_{N−1}·δ (δ = q_g − q_e): it must agree to
+    first order (measured within 5e-3 relative) and, by Cauchy–Schwarz, the end term is at least it."""
     q0, q1 = _free_pair(k)
-    d = float(mwr.free_distance(q0, q1, B))
     for N in (10, 20):
-        res = ocp.solve_uniform(FREE, mwr.shortest_free_path(q0, q1, B), N=N)
-        eps = ocp.rollout(res, per_interval=16).end_error
-        assert 0.5 <= eps / (d - res.cost) <= 2.0, (k, N, eps, d - res.cost)
+        g, _, best, t, res = _measured(f"free_{k}", N)
+        q_e = ocp.rollout(res, per_interval=16).states[-1]
+        exact = best - float(mwr.free_distance(q0, q_e, B))
+        assert g <= exact + 1e-9 * best, (k, N, g, exact)
+        linear = float(res.mu[-1] @ t["delta"])
+        assert abs(linear - exact) <= 0.05 * exact, (k, N, linear, exact)
+        assert t["end"] >= abs(linear) * (1 - 1e-12)
+        assert t["dip"] == 0.0 and t["obstacle"] == 0.0
 
 
-def test_the_bound_of_a_free_solution_is_its_rk4_term():
-    """Without obstacles only (ii) and IPOPT's share remain: 4·T(Δt/b)⁴/120 + 1e-8·J, recomputed here."""
-    q0, q1 = _free_pair(0)
-    res = ocp.solve_uniform(FREE, mwr.shortest_free_path(q0, q1, B), N=10)
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_radius_sensitivity_is_the_derivative_of_the_optimum(name):
+    """S_r = ∂J_N/∂r from the obstacle multipliers against two derivatives that do not use them: the central
+    difference of the closed-form optimum in the grown radii (h = 1e-4; the string's wrap angle) and of the OCP
+    cost itself re-solved at r ± h. Measured agreement 1e-7 and 2e-5 relative."""
+    sc, path, _ = _case(name)
+    res = _measured(name, 40)[4]
+    h = 1e-4
+    _, _, a, b = CASES[name]
+    closed = (_optimum(a, b, _grown(name, h))[0] - _optimum(a, b, _grown(name, -h))[0]) / (2 * h)
+    assert closed > 0.5                                                  # the discs bind: a real sensitivity
+    assert res.radius_sensitivity == pytest.approx(closed, rel=1e-5)
+    costs = []
+    for s in (1, -1):
+        moved = mwr.Scene(mwr.Robot(ROBOT.b, ROBOT.r + s * h), sc.obstacles, start=sc.start, goal=sc.goal)
+        other = ocp.solve_uniform(moved, path, N=40, check_free=False)
+        assert other.success, other.status
+        costs.append(other.cost)
+    assert res.radius_sensitivity == pytest.approx((costs[0] - costs[1]) / (2 * h), rel=1e-3)
+
+
+def test_the_a_priori_bound_is_kept():
+    """The Δt-only bound of earlier versions, under method="a-priori": without obstacles only its RK4 term and
+    IPOPT's share remain, 4·T(Δt/b)⁴/120 + 1e-8·J, recomputed here; it is far above the a-posteriori one."""
+    res = _measured("free_0", 10)[4]
     want = 4 * res.T * (res.T / res.N / B) ** 4 / 120 + 1e-8 * abs(res.cost)
-    assert ocp.discretisation_bound(res, FREE) == pytest.approx(want, rel=1e-12)
+    assert ocp.discretisation_bound(res, FREE, method="a-priori") == pytest.approx(want, rel=1e-12)
+    assert ocp.a_priori_bound(res, FREE) == pytest.approx(want, rel=1e-12)
+    assert want > 1e3 * ocp.discretisation_bound(res, FREE)
+    with pytest.raises(ValueError, match="method"):
+        ocp.discretisation_bound(res, FREE, method="exact")
+
+
+def test_the_bound_is_its_formula():
+    """2·E + 1e-8·|J_N| with E the sum of its measured terms (a bound that drops a term fails here)."""
+    _, bound, _, t, res = _measured("single_disc", 25)
+    assert t["dip"] > 0 and t["radius_sensitivity"] > 0 and t["end"] > 0
+    assert t["estimate"] == pytest.approx(t["end"] + t["radius_sensitivity"] * t["dip"], rel=1e-15)
+    assert bound == pytest.approx(2 * t["estimate"] + 1e-8 * abs(res.cost), rel=1e-15)
