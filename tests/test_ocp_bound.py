@@ -107,16 +107,20 @@ def test_the_bound_is_between_the_gap_and_ten_times_it_more_cases(case, N):
 def test_the_end_sensitivity_is_the_gradient_of_the_value(k):
     """Without obstacles V(q) is the RS distance (closed form), and the exact flow of the grid control is a real
     path to its end q_e of cost J_N, so J_N ≥ V(q_e) and the gap is at most V(q_g) − V(q_e) — exactly, with no
-    assumption. The bound's end term replaces that difference by μ_{N−1}·δ (δ = q_g − q_e): it must agree to
-    first order (measured within 5e-3 relative) and, by Cauchy–Schwarz, the end term is at least it."""
+    assumption; measured, it is that difference to 3e-3 (the grid control is an optimal path to q_e: the whole
+    free gap is the RK4 end error). The bound's end term replaces the difference by μ_{N−1}·δ (δ = q_g − q_e,
+    μ_{N−1} = λ(T)/2 with the sign of ocp.costates): measured equal to 1e-5 relative, and by Cauchy–Schwarz
+    the end term is at least it."""
     q0, q1 = _free_pair(k)
     for N in (10, 20):
         g, _, best, t, res = _measured(f"free_{k}", N)
         q_e = ocp.rollout(res, per_interval=16).states[-1]
         exact = best - float(mwr.free_distance(q0, q_e, B))
-        assert g <= exact + 1e-9 * best, (k, N, g, exact)
+        print(f"free_{k} N={N}: gap / (V(q_g) - V(q_e)) = {g / exact:.4f}, "
+              f"mu.delta / (V(q_g) - V(q_e)) - 1 = {float(res.mu[-1] @ t['delta']) / exact - 1:.1e}")
+        assert 0.99 * exact <= g <= exact + 1e-9 * best, (k, N, g, exact)
         linear = float(res.mu[-1] @ t["delta"])
-        assert abs(linear - exact) <= 0.05 * exact, (k, N, linear, exact)
+        assert abs(linear - exact) <= 1e-4 * exact, (k, N, linear, exact)
         assert t["end"] >= abs(linear) * (1 - 1e-12)
         assert t["dip"] == 0.0 and t["obstacle"] == 0.0
 
@@ -139,7 +143,9 @@ def test_the_radius_sensitivity_is_the_derivative_of_the_optimum(name):
         other = ocp.solve_uniform(moved, path, N=40, check_free=False)
         assert other.success, other.status
         costs.append(other.cost)
-    assert res.radius_sensitivity == pytest.approx((costs[0] - costs[1]) / (2 * h), rel=1e-3)
+    fd = (costs[0] - costs[1]) / (2 * h)
+    print(f"{name}: S_r {res.radius_sensitivity:.9f}, closed form {closed:.9f}, OCP difference {fd:.9f}")
+    assert res.radius_sensitivity == pytest.approx(fd, rel=1e-3)
 
 
 def test_the_a_priori_bound_is_kept():
@@ -160,3 +166,38 @@ def test_the_bound_is_its_formula():
     assert t["dip"] > 0 and t["radius_sensitivity"] > 0 and t["end"] > 0
     assert t["estimate"] == pytest.approx(t["end"] + t["radius_sensitivity"] * t["dip"], rel=1e-15)
     assert bound == pytest.approx(2 * t["estimate"] + 1e-8 * abs(res.cost), rel=1e-15)
+
+
+def _arc_curvatures(res, scene):
+    """Curvature ω/v of the grid control on the intervals with both nodes on ∂P (m ≤ 1e-6)."""
+    on = np.asarray(scene.clearance(res.X[:, :2])) <= 1e-6
+    k = np.flatnonzero(on[:-1] & on[1:])
+    u1, u2 = res.U[k, 0], res.U[k, 1]
+    return (u2 - u1) / (scene.robot.b * (u1 + u2))
+
+
+def test_nodes_only_cut_the_boundary_arc_and_the_bound_sees_it():
+    """The trap of docs/theory.md, "The numerical counterpart": with m ≥ 0 imposed at the nodes only
+    (``half_steps=False``) the boundary arc of single_disc becomes alternating steps — the curvature of the grid
+    control alternates instead of being 1/(R + r) = 1/1.6 — whose exact flow dips into the disc between the
+    nodes, and the cost falls below the optimum as N⁻² (×4–5 per doubling, measured 2.7e-3 at N = 25) instead of
+    N⁻⁴ (6.0e-6). The a-posteriori bound measures that dip, so it still covers the gap (measured 6.3 and 8.6 times
+    it at N = 25, 50)."""
+    sc, path, best = _case("single_disc")
+    rows = []
+    for N in (25, 50):
+        nodes = ocp.solve_uniform(sc, path, N=N, half_steps=False)
+        assert nodes.success, nodes.status
+        t = ocp.bound_terms(nodes)
+        g, bound = best - nodes.cost, nodes.discretisation_bound()
+        g_half = _measured("single_disc", N)[0]
+        kappa, kappa_half = _arc_curvatures(nodes, sc), _arc_curvatures(_measured("single_disc", N)[4], sc)
+        print(f"nodes only N={N}: gap {g:.3e} (half-steps {g_half:.3e}), dip {t['dip']:.3e}, bound/gap {bound / g:.2f},"
+              f" arc curvature {kappa.min():.3f}..{kappa.max():.3f}"
+              f" (half-steps {kappa_half.min():.4f}..{kappa_half.max():.4f})")
+        assert g > 100 * g_half and t["dip"] > g                     # a real cut, far below the half-step grid's
+        assert g <= bound <= 10 * g, (N, g, bound)
+        assert len(kappa) >= 4 and kappa.max() - kappa.min() > 0.5   # alternating steps on the arc
+        assert np.abs(kappa_half - 1 / 1.6).max() <= 1e-3             # one circle of the grown disc's curvature
+        rows.append(g)
+    assert 3 <= rows[0] / rows[1] <= 6                                # O(N⁻²), not O(N⁻⁴)
