@@ -12,10 +12,18 @@ query on the built scene with the chain search on, split into its stages (the ed
 families — the whole query before the completion stage existed —, polishing, restarts
 from contacts, the chain search), the configurations the search had, kept and expanded,
 the median first-query time against the 1 s target, and its ratio to the families' time.
+(d) ``--scale``: the first plan on a fresh scene of n = 10, 30, 100, 300, 1000 random
+obstacles (generator density), each (n, seed) in its own subprocess so that its peak RSS
+is its own: the first ``mwr.plan`` (nothing built before it), a warm repeat of the same
+query (``cache=False``; the scene's pair edges are kept), peak RSS, the obstacles the
+bounded query built its graph on, the pairs and vertices and edges actually built, and
+the split into families and chain search; then t(100)/t(10), t(1000)/t(100) and the
+RSS targets of the scale issue.
 Targets of the issues are printed next to the measurements, never asserted.
 
 Run: ``python benchmarks/bench_planner.py [--budget 2 10] [--planner BITstar] [--quick]
-[--skip-ompl] [--skip-scaling] [--skip-stages] [--stage-seeds 10]`` (OMPL needs
+[--skip-ompl] [--skip-scaling] [--skip-stages] [--stage-seeds 10]
+[--scale [--scale-sizes 10 30 100 300 1000] [--scale-seeds 3]]`` (OMPL needs
 ``pip install -e ".[bench]"``).
 """
 
@@ -23,9 +31,12 @@ from __future__ import annotations
 
 import argparse
 import gc
+import json
 import math
 import os
+import resource
 import statistics
+import subprocess
 import sys
 import time
 
@@ -200,6 +211,56 @@ def bench_stages(seeds) -> None:
           f"of medians {med / statistics.median(fams):.1f}x.")
 
 
+def scale_one(n: int, seed: int) -> dict:
+    """One (n, seed) of (d), in this process: generate, first plan, warm plan, peak RSS."""
+    from mwr import planner
+    t = time.perf_counter()
+    scene = random_scene(seed, n)
+    gen = time.perf_counter() - t
+    p, first = timed(lambda: mwr.plan(scene, cache=False))
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    _, warm = timed(lambda: mwr.plan(scene, cache=False))
+    store = planner._pair_store(scene)
+    return {"n": n, "seed": seed, "generate": gen, "first": first, "warm": warm, "rss_mb": rss, "cost": p.cost,
+            "status": p.status, "graph_obstacles": p.counts.get("scene_obstacles", n),
+            "pairs": len(store.kept), "all_pairs": n * (n - 1) // 2, "vertices": p.counts.get("vertices", 0),
+            "edges": p.graph.number_of_edges(), "families": p.timings.get("families", math.nan),
+            "chain_search": p.timings.get("chain_search", math.nan)}
+
+
+def bench_scale(sizes, seeds: int) -> None:
+    print()
+    print("(d) scale: the first mwr.plan on a fresh random_scene(seed, n) (graph built inside), each run in its own "
+          "subprocess; warm = the same query again (cache=False); RSS = the subprocess's peak; graph obst = obstacles "
+          "the bounded query built its graph on; pairs = obstacle pairs whose edges were built (of all n(n-1)/2)")
+    print(f"  {'n':>5s} {'seed':>4s} {'first s':>8s} {'warm s':>7s} {'RSS MB':>7s} {'graph obst':>10s} "
+          f"{'pairs':>14s} {'verts':>6s} {'edges':>6s} {'families':>8s} {'search':>7s} {'gen s':>6s}  cost")
+    per_n: dict = {}
+    for n in sizes:
+        for seed in range(seeds if n < 300 else max(1, seeds - 1) if n < 1000 else max(1, seeds - 2)):
+            out = subprocess.run([sys.executable, os.path.abspath(__file__), "--scale-one", str(n), str(seed)],
+                                 capture_output=True, text=True)
+            if out.returncode != 0:
+                print(f"  {n:5d} {seed:4d} FAILED: {out.stderr.strip().splitlines()[-1] if out.stderr else out.returncode}")
+                continue
+            r = json.loads(out.stdout.strip().splitlines()[-1])
+            per_n.setdefault(n, []).append(r)
+            print(f"  {n:5d} {seed:4d} {r['first']:8.2f} {r['warm']:7.2f} {r['rss_mb']:7.0f} {r['graph_obstacles']:10d} "
+                  f"{r['pairs']:6d}/{r['all_pairs']:<7d} {r['vertices']:6d} {r['edges']:6d} {r['families']:8.2f} "
+                  f"{r['chain_search']:7.2f} {r['generate']:6.1f}  {r['cost']:.6f}", flush=True)
+    mean = {n: statistics.fmean(r["first"] for r in rs) for n, rs in per_n.items()}
+    rss = {n: max(r["rss_mb"] for r in rs) for n, rs in per_n.items()}
+    for a, z in ((10, 100), (100, 1000)):
+        if a in mean and z in mean:
+            ratio = mean[z] / mean[a]
+            print(f"  Target, first plan t({z})/t({a}) <= 15: measured {mean[z]:.2f} s / {mean[a]:.2f} s = {ratio:.1f} "
+                  f"-> {'met' if ratio <= 15 else 'NOT met'}.")
+    for n, cap in ((100, 500), (1000, 4096)):
+        if n in rss:
+            print(f"  Target, peak RSS at n = {n} <= {cap} MB: measured {rss[n]:.0f} MB -> "
+                  f"{'met' if rss[n] <= cap else 'NOT met'}.")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, nargs="+", default=None, help="OMPL time budgets in s (default 2 10)")
@@ -211,10 +272,21 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=3, help="random scenes per size below 50 obstacles (default 3)")
     ap.add_argument("--skip-stages", action="store_true")
     ap.add_argument("--stage-seeds", type=int, default=10, help="random 10-obstacle scenes for (c) (default 10)")
+    ap.add_argument("--scale", action="store_true", help="run (d), the first-plan scaling table (alone)")
+    ap.add_argument("--scale-sizes", type=int, nargs="+", default=[10, 30, 100, 300, 1000])
+    ap.add_argument("--scale-seeds", type=int, default=3,
+                    help="seeds per size below 300 (one fewer at 300, two fewer at 1000; default 3)")
+    ap.add_argument("--scale-one", type=int, nargs=2, metavar=("N", "SEED"), help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.scale_one:
+        print(json.dumps(scale_one(*args.scale_one)))
+        return
     budgets = args.budget or ([1.0] if args.quick else [2.0, 10.0])
     print(f"bench_planner: {time.strftime('%Y-%m-%d %H:%M:%S')}, {os.cpu_count()} CPUs visible, "
           f"python {sys.version.split()[0]}")
+    if args.scale:
+        bench_scale(args.scale_sizes, args.scale_seeds)
+        return
     if not args.skip_ompl:
         bench_scenes(budgets, args.planner, args.repeat)
     if not args.skip_scaling:

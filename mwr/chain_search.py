@@ -2,7 +2,9 @@
 
 The search graph has the start ``I``, the goal ``G`` and sampled contact
 configurations: on every ∂P_j the arc lengths ``s_i`` (``Resolution.samples_per_b`` per
-length b, evenly, plus any ``extra`` samples), each with the two tangent headings and
+length b, evenly, plus any ``extra`` samples; with a finite bound, only on the boundaries
+with a sample p inside the ellipse |p − p_I| + |p − p_G| < bound, since a configuration
+outside it cannot be on a chain cheaper than the bound), each with the two tangent headings and
 ``Resolution.headings`` evenly spaced grid headings (plus any extra headings of that
 sample). Its edges are
 
@@ -118,8 +120,12 @@ class _Nodes:
     sample_gap: np.ndarray    # arc length from the sample to the next one
 
 
-def _build_nodes(scene, q0, q1, res: Resolution, extra) -> _Nodes:
+def _build_nodes(scene, q0, q1, res: Resolution, extra, bound: float = math.inf) -> _Nodes:
+    """The sampled configurations; with a finite ``bound``, only on the boundaries with a sample inside
+    the tube's straight-line prefilter |p − p_I| + |p − p_G| < bound (every configuration of the
+    others is left out of the tube in :func:`chain_search` anyway)."""
     b = scene.robot.b
+    p0, p1 = np.asarray(q0[:2], dtype=float), np.asarray(q1[:2], dtype=float)
     grid = 2 * math.pi * np.arange(res.headings) / res.headings if res.headings else np.zeros(0)
     rows_q, rows_o, rows_smp, rows_c, rows_s = [np.array([q0, q1], dtype=float)], [[-1, -1]], [[-1, -1]], [[0, 0]], [
         [0.0, 0.0]]
@@ -138,6 +144,9 @@ def _build_nodes(scene, q0, q1, res: Resolution, extra) -> _Nodes:
             heads_at.setdefault(s, set()).update(hs)
         s_all = np.unique(np.concatenate([base, np.array(sorted(heads_at), dtype=float)]))
         pose = g.pose(s_all)
+        if math.isfinite(bound) and not np.any(np.hypot(*(pose[:, :2] - p0).T) + np.hypot(*(pose[:, :2] - p1).T)
+                                               < bound):
+            continue
         first = len(by_sample)
         for i, s in enumerate(s_all):
             tau = float(pose[i, 2])
@@ -197,7 +206,7 @@ def chain_search(scene, start, goal, *, bound: float = math.inf, resolution: Res
     b = scene.robot.b
     q0 = tuple(float(v) for v in start)
     q1 = tuple(float(v) for v in goal)
-    nodes = _build_nodes(scene, q0, q1, resolution, extra)
+    nodes = _build_nodes(scene, q0, q1, resolution, extra, bound)
     Q = nodes.q
     N = len(Q)
     t_nodes = time.perf_counter()

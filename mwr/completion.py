@@ -87,8 +87,13 @@ def _extra_samples(scene, chain: Chain, q0, q1) -> list:
         else:
             out.append((ev.obstacle, ev.s, ()))
     b = scene.robot.b
+    r = scene.robot.r
+    boxes = np.array([ob.bounding_box() for ob in scene.obstacles], dtype=float).reshape(-1, 4)
     for q in (q0, q1):
-        for j in range(len(scene.obstacles)):
+        # the distance to an obstacle's bounding box is at most its distance: only near boxes can be within 4b of ∂P
+        dx = np.maximum(0.0, np.maximum(boxes[:, 0] - q[0], q[0] - boxes[:, 2]))
+        dy = np.maximum(0.0, np.maximum(boxes[:, 1] - q[1], q[1] - boxes[:, 3]))
+        for j in np.nonzero(np.hypot(dx, dy) - r <= 4 * b + 1e-6 * (1.0 + b))[0].tolist():
             g = scene.grown(j)
             s, m = g.nearest(np.array([q[:2]]))
             if float(m[0]) <= 4 * b:

@@ -70,8 +70,8 @@ from .completion import complete
 from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.contacts import contact_edges
-from .graph.edges import (Candidate, CandidatePool, Vertex, all_pair_edges, boundary_edge, boundary_edges,
-                          direct_edges, scene_free, terminal_pools)
+from .graph.edges import (Candidate, CandidatePool, Vertex, boundary_edge, boundary_edges, direct_edges,
+                          pair_edges_many, scene_free, terminal_pools)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
 from .graph.jumps import _grid_poses, jump_pool
@@ -178,6 +178,77 @@ def _segments_free(starts: np.ndarray, kinds, amounts: np.ndarray, scene: Scene)
 
 
 _CACHE: dict = {}
+_PAIRS: dict = {}
+
+
+@dataclass
+class _PairStore:
+    """The pair edges of a scene computed so far (mutable, one per scene object; queries only add to it).
+
+    Per obstacle pair j < k: the free E1 bitangents, the first free placement of each E2
+    reversal group, the free E3 arches (``kept``), and how many candidates were built and
+    checked (``tried``: E1 candidates, E2 groups, E3 candidates; kept E1, E2, E3).
+    A pair's edges depend on the two obstacles and the exact collision check against the
+    whole scene only, so they are computed once, whichever query first needs them.
+    """
+
+    scene: Scene
+    kept: dict = field(default_factory=dict)
+    tried: dict = field(default_factory=dict)
+
+
+def _pair_store(scene: Scene) -> _PairStore:
+    hit = _PAIRS.get(id(scene))
+    if hit is None or hit.scene is not scene:
+        if len(_PAIRS) > 32:
+            _PAIRS.clear()
+        hit = _PAIRS[id(scene)] = _PairStore(scene)
+    return hit
+
+
+def _pair_of(c) -> tuple[int, int]:
+    """The obstacle pair (j < k) of a pair edge (a Candidate or a ReversalGroup: both have vertices u, v)."""
+    j, k = c.u.obstacle, c.v.obstacle
+    return (j, k) if j < k else (k, j)
+
+
+def _build_pairs(scene: Scene, pairs, timings: dict) -> _PairStore:
+    """Compute, check and store the edges of the pairs not yet in the scene's :class:`_PairStore`."""
+    store = _pair_store(scene)
+    todo = [p for p in pairs if p not in store.kept]
+    if not todo:
+        return store
+    t0 = time.perf_counter()
+    b = scene.robot.b
+    grown = {i: scene.grown(i) for p in todo for i in p}
+    e1, e2_groups = pair_edges_many(grown, todo, b)
+    e3 = []
+    for j, k in todo:
+        e3 += equal_angle_edges(j, grown[j], k, grown[k], b)
+    t1 = time.perf_counter()
+    # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
+    free1, free3, chosen = scene_free(e1, e3, e2_groups, lambda *rows: _segments_free(*rows, scene))
+    kept = {p: [] for p in todo}
+    tried = {p: [0, 0, 0, 0, 0, 0] for p in todo}
+    for col, (cands, free) in enumerate(((e1, free1), (e3, free3))):
+        for c, ok in zip(cands, free):
+            t = tried[_pair_of(c)]
+            t[2 * col] += 1
+            if ok:
+                kept[_pair_of(c)].append(c)
+                t[2 * col + 1] += 1
+    for g, i in zip(e2_groups, chosen):
+        t = tried[_pair_of(g)]
+        t[4] += 1
+        if i >= 0:
+            kept[_pair_of(g)].append(g.candidate(int(i)))
+            t[5] += 1
+    for p in todo:
+        store.kept[p] = tuple(kept[p])
+        store.tried[p] = tuple(tried[p])
+    timings["tangents"] = timings.get("tangents", 0.0) + t1 - t0
+    timings["collision"] = timings.get("collision", 0.0) + time.perf_counter() - t1
+    return store
 
 
 def build_graph(scene: Scene) -> SceneGraph:
@@ -185,36 +256,42 @@ def build_graph(scene: Scene) -> SceneGraph:
     the E4 edges between their vertices, and the boundaries' jump grids."""
     if not isinstance(scene, Scene):
         raise MwrError(f"scene: must be an mwr.Scene, got {type(scene).__name__}")
-    key = id(scene)
+    return _scene_graph(scene, None)
+
+
+def _scene_graph(scene: Scene, subset) -> SceneGraph:
+    """The scene graph among the obstacles of ``subset`` (sorted indices; None: all of them), cached.
+
+    Its pair edges are those of every pair within ``subset`` (from the scene's
+    :class:`_PairStore`, computed on first use) and its E4 edges join the vertices that
+    they put on each boundary; with every obstacle it is :func:`build_graph`.
+    """
+    n = len(scene.obstacles)
+    members = tuple(range(n)) if subset is None else tuple(subset)
+    key = (id(scene), None if len(members) == n else members)
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
     t0 = time.perf_counter()
     b = scene.robot.b
-    n = len(scene.obstacles)
-    e1, e2_groups = all_pair_edges([scene.grown(j) for j in range(n)], b)
-    e3 = []
-    for j in range(n):
-        for k in range(j + 1, n):
-            e3 += equal_angle_edges(j, scene.grown(j), k, scene.grown(k), b)
-    t1 = time.perf_counter()
-
-    # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
-    free1, free3, chosen = scene_free(e1, e3, e2_groups, lambda *rows: _segments_free(*rows, scene))
-    keep = [c for c, ok in zip(e1, free1) if ok]
-    keep += [c for c, ok in zip(e3, free3) if ok]
-    keep += [g.candidate(int(i)) for g, i in zip(e2_groups, chosen) if i >= 0]
-    e2_kept = int(np.sum(chosen >= 0))
+    timings: dict = {"tangents": 0.0, "collision": 0.0}
+    pairs = [(j, k) for a, j in enumerate(members) for k in members[a + 1:]]
+    store = _build_pairs(scene, pairs, timings)
+    keep = [c for p in pairs for c in store.kept[p] if c.family == "E1"]
+    keep += [c for p in pairs for c in store.kept[p] if c.family == "E3"]
+    keep += [c for p in pairs for c in store.kept[p] if c.family == "E2"]
     t2 = time.perf_counter()
     graph, e4 = _graph(keep, scene, b)
     nx.freeze(graph)                           # queries fork it (_fork), never change it
-    for j in range(n):                         # the jump grids of every query (mwr.graph.jumps) depend on the scene only
+    for j in members:                          # the jump grids of every query (mwr.graph.jumps) depend on the scene only
         _grid_poses(scene.grown(j), b)
     t3 = time.perf_counter()
-    counts = {"E1": (len(e1), sum(c.family == "E1" for c in keep)), "E2": (len(e2_groups), e2_kept),
-              "E3": (len(e3), sum(c.family == "E3" for c in keep)), "E4": (len(e4), len(e4))}
-    sg = SceneGraph(scene, tuple(keep), tuple(e4), graph, counts,
-                    {"tangents": t1 - t0, "collision": t2 - t1, "boundary": t3 - t2})
+    tried = np.array([store.tried[p] for p in pairs], dtype=int).reshape(-1, 6).sum(axis=0)
+    counts = {"E1": (int(tried[0]), int(tried[1])), "E2": (int(tried[4]), int(tried[5])),
+              "E3": (int(tried[2]), int(tried[3])), "E4": (len(e4), len(e4)), "scene_obstacles": len(members)}
+    timings["boundary"] = t3 - t2
+    timings["pairs"] = t2 - t0
+    sg = SceneGraph(scene, tuple(keep), tuple(e4), graph, counts, timings)
     if len(_CACHE) > 32:
         _CACHE.clear()
     _CACHE[key] = sg
@@ -335,13 +412,13 @@ def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_e
     hit = _PLANS.get(key) if key is not None else None
     if hit is not None:
         return hit
-    fam = _families(scene, q0, q1)
+    fam = _families_bounded(scene, q0, q1)
     if fam.path is None:
         return Plan("infeasible", math.inf, None, fam.graph, reason="no path in the graph (no free edge chain)",
                     counts=fam.counts)
     t4 = time.perf_counter()
     done = complete(scene, fam.path, q0, q1, resolution=resolution, slack=slack, max_expansions=max_expansions,
-                    families=lambda qa, qb: _families(scene, qa, qb).path, thorough=thorough)
+                    families=lambda qa, qb: _families_bounded(scene, qa, qb).path, thorough=thorough)
     path = done.path
     t5 = time.perf_counter()
     if verify:
@@ -539,25 +616,34 @@ class _Families:
     timings: dict
 
 
-def _families(scene: Scene, q0, q1) -> _Families:
-    """The visibility-graph query of the module docstring (the families E1–E9 and the graph search)."""
+def _families(scene: Scene, q0, q1, subset=None, cap: float = math.inf, touches_p=None) -> _Families:
+    """The visibility-graph query of the module docstring (the families E1–E9 and the graph search).
+
+    With ``subset`` (sorted obstacle indices) the graph is built on those obstacles only
+    (pair edges among them, terminal edges to them; collisions are still checked against
+    every obstacle), and every bound that decides which candidates are generated is
+    capped at ``cap``. If every obstacle that a path of cost ≤ ``cap`` can touch is in
+    ``subset`` and the answer costs ≤ ``cap``, it is the answer of the whole graph
+    (:func:`_families_bounded`).
+    """
     t_start = time.perf_counter()
     b = scene.robot.b
-    sg = build_graph(scene)
+    sg = build_graph(scene) if subset is None else _scene_graph(scene, subset)
     t1 = time.perf_counter()
 
-    boundaries = [(j, scene.grown(j)) for j in range(len(scene.obstacles))]
+    members = range(len(scene.obstacles)) if subset is None else subset
+    boundaries = [(j, scene.grown(j)) for j in members]
     graph = _fork(sg.graph)
     to_goal = _to_goal(scene, q0, q1)
     # a path touching P_j costs at least the length of its centre's trace through ∂P_j (_touch_bound):
     # the E5 C S edges are built only for obstacles that a path cheaper than the free direct words can touch
-    touches_p = _touch_test(boundaries, b, q0, q1)
+    touches_p = touches_p or _touch_test(scene, b, q0, q1)
     direct = CandidatePool.of(direct_edges(q0, q1, b))
     first_direct = _admit(graph, direct, scene, b, q0, q1, math.inf, None, heuristic=to_goal)
-    reach = [(j, g) for j, g in boundaries if touches_p(j, first_direct.cost)]
+    reach = [(j, g) for j, g in boundaries if touches_p(j, min(first_direct.cost, cap))]
     terminals = CandidatePool.joined(terminal_pools([("I", q0), ("G", q1)], reach, b))
     first = _admit(graph, terminals, scene, b, q0, q1, first_direct.cost, first_direct.nodes, heuristic=to_goal)
-    ub = first.cost
+    ub = min(first.cost, cap)
     t2 = time.perf_counter()
 
     # generic E5 (first variation, mwr.graph.jumps) only where a path touching P_j can beat ub, then
@@ -568,7 +654,7 @@ def _families(scene: Scene, q0, q1) -> _Families:
     grid = {}                                  # RS costs to the jump grids, shared by E5 and E9
     jumps = jump_pool(tasks, b, bound=ub + 1e-9, cache=grid)
     second_jumps = _admit(graph, jumps, scene, b, q0, q1, first.cost, first.nodes, heuristic=to_goal)
-    ub_j = second_jumps.cost
+    ub_j = min(second_jumps.cost, cap)
     contacts = []
     for j, g in boundaries:
         if touches_p(j, ub_j):
@@ -578,7 +664,7 @@ def _families(scene: Scene, q0, q1) -> _Families:
     contacts = CandidatePool.of(contacts)
     second = _admit(graph, contacts, scene, b, q0, q1, second_jumps.cost, second_jumps.nodes, heuristic=to_goal)
     # E9 touches (mwr.graph.touches) against the second search's cost
-    ub2 = second.cost
+    ub2 = min(second.cost, cap)
     near = [(j, g) for j, g in boundaries if touches_p(j, ub2)]
     touches = (touch_edges(q0, q1, near, b, ub2, lambda paths: _paths_free(paths, scene), scene=scene, cache=grid,
                            free_segments=lambda *rows: _segments_free(*rows, scene))
@@ -605,16 +691,63 @@ def _families(scene: Scene, q0, q1) -> _Families:
     return _Families(path, nx.freeze(graph), counts, timings)
 
 
+RESTRICT_ABOVE = 16
+"""Scenes with more obstacles than this are queried on the obstacles a cheap enough path can touch
+(:func:`_families_bounded`); smaller ones on the whole scene graph (the same answer, fewer graphs)."""
+_FIRST_BOUND = (1.02, 0.5)
+"""The first bound of :func:`_families_bounded`: 1.02 times the RS distance plus b/2."""
+_GROW = 1.25
+"""Without an answer below the bound, :func:`_families_bounded` multiplies it by this."""
+
+
+def _families_bounded(scene: Scene, q0, q1) -> _Families:
+    """:func:`_families` on the obstacles that a path of bounded cost can touch, with the bound raised until it holds.
+
+    Let U be a bound and T(U) the obstacles that a path from q0 to q1 of cost ≤ U can
+    touch (:func:`_touch_test`: its centre's trace must reach ∂P_j, which costs at
+    least the shortest curve from p_0 to p_1 through ∂P_j). Every path of the full
+    graph of cost ≤ U runs along and between obstacles of T(U) only, and every bound
+    that decides which candidate edges the families generate is at least the answer's
+    cost; so if the graph on T(U), with those bounds capped at U, answers with a cost
+    C ≤ U, then C is the full graph's answer (a cheaper full path would use only edges
+    that the restricted graph has). Otherwise U becomes C (a feasible cost: one more
+    round then succeeds) or, without an answer, 1.25 U, until T(U) is every obstacle. The
+    first U is 1.02 times the RS distance plus b/2: tight, so that the last round's T(U)
+    is about T(answer), the least set any such argument needs. The pair edges are computed once per
+    scene, for the pairs a query needs (:class:`_PairStore`), so growing T(U) adds only
+    the new pairs. Scenes of at most :data:`RESTRICT_ABOVE` obstacles use the whole graph.
+    """
+    n = len(scene.obstacles)
+    if n <= RESTRICT_ABOVE:
+        return _families(scene, q0, q1)
+    b = scene.robot.b
+    touches_p = _touch_test(scene, b, q0, q1)
+    rs = float(np.asarray(free_distance(np.asarray(q0, dtype=float), np.asarray(q1, dtype=float), b)).ravel()[0])
+    bound = _FIRST_BOUND[0] * rs + _FIRST_BOUND[1] * b
+    while True:
+        subset = tuple(j for j in range(n) if touches_p(j, bound))
+        if len(subset) == n:
+            return _families(scene, q0, q1, touches_p=touches_p)
+        fam = _families(scene, q0, q1, subset=subset, cap=bound, touches_p=touches_p)
+        if fam.path is not None and fam.path.cost <= bound:
+            fam.counts["bound"] = bound
+            return fam
+        bound = fam.path.cost if fam.path is not None else _GROW * bound
+
+
 def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:
     """The graph of the given free candidates plus the E4 boundary edges between their vertices."""
     graph = nx.Graph()
     graph.add_nodes_from(["I", "G"])
     for c in candidates:
         _add(graph, c)
-    vertices = [v for v in graph.nodes if isinstance(v, Vertex)]
+    by_obstacle: dict = {}
+    for v in graph.nodes:
+        if isinstance(v, Vertex):
+            by_obstacle.setdefault(v.obstacle, []).append(v)
     e4 = []
-    for j in range(len(scene.obstacles)):
-        e4 += boundary_edges(j, scene.grown(j), vertices, b)
+    for j in sorted(by_obstacle):
+        e4 += boundary_edges(j, scene.grown(j), by_obstacle[j], b)
     for c in e4:
         _add(graph, c)
     return graph, e4
@@ -635,7 +768,7 @@ def _touch_bound(g, b: float, q0, q1) -> float:
     return float(d.min()) - h
 
 
-def _touch_test(boundaries, b: float, q0, q1):
+def _touch_test(scene: Scene, b: float, q0, q1):
     """``can(j, cost)``: whether a path from q0 to q1 touching ∂P_j can cost at most ``cost`` (+1e-9).
 
     First by the straight-line version of :func:`_touch_bound` (min over the jump grid of
@@ -647,7 +780,7 @@ def _touch_test(boundaries, b: float, q0, q1):
     p0, p1 = np.asarray(q0[:2], dtype=float), np.asarray(q1[:2], dtype=float)
 
     def can(j: int, cost: float) -> bool:
-        g = boundaries[j][1]
+        g = scene.grown(j)
         if j not in cheap:
             s, pose = _grid_poses(g, b)
             d = np.hypot(*(pose[:, :2] - p0).T) + np.hypot(*(pose[:, :2] - p1).T)

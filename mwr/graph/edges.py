@@ -40,6 +40,7 @@ from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "boundary_edge", "bitangent_edges",
            "reversal_edges", "reversal_groups", "reversal_rows", "candidate_rows", "scene_free", "first_free", "pair_edges", "all_pair_edges",
+           "pair_edges_many",
            "boundary_edges", "terminal_edges", "terminal_edges_many", "terminal_pool", "terminal_pools", "direct_edges",
            "CandidatePool"]
 
@@ -208,26 +209,35 @@ def _pair_vertices(j: int, bj: GrownBoundary, k: int, bk: GrownBoundary, tangent
 
 
 def all_pair_edges(boundaries, b: float) -> tuple[list[Candidate], list[ReversalGroup]]:
-    """E1 candidates and E2 groups of every pair j < k of ``boundaries`` (pair order, as :func:`pair_edges`).
-
-    The common tangents of all pairs are solved together (:func:`common_tangents_many`) and
-    the vertices of each boundary computed in one :func:`vertices_at` call.
-    """
+    """E1 candidates and E2 groups of every pair j < k of ``boundaries`` (pair order, as :func:`pair_edges`)."""
     n = len(boundaries)
-    pairs = [(j, k) for j in range(n) for k in range(j + 1, n)]
+    return pair_edges_many(dict(enumerate(boundaries)), [(j, k) for j in range(n) for k in range(j + 1, n)], b)
+
+
+def pair_edges_many(boundaries, pairs, b: float) -> tuple[list[Candidate], list[ReversalGroup]]:
+    """E1 candidates and E2 groups of the given obstacle pairs (j, k), in pair order.
+
+    ``boundaries`` maps an obstacle index to its ∂P. The common tangents of all pairs are
+    solved together (:func:`common_tangents_many`) and the vertices of each boundary
+    computed in one :func:`vertices_at` call; every row is computed on its own, so a pair
+    gets the same edges whatever other pairs share the call.
+    """
+    pairs = [(int(j), int(k)) for j, k in pairs]
     tangents = common_tangents_many([(boundaries[j].shape, boundaries[j].r, boundaries[k].shape, boundaries[k].r)
                                      for j, k in pairs])
-    points: list[list] = [[] for _ in range(n)]
-    headings: list[list] = [[] for _ in range(n)]
+    points: dict = {}
+    headings: dict = {}
     spans = []
     for (j, k), ts in zip(pairs, tangents):
         pa, ha, pb, hb, th, back = _requests(ts)
-        spans.append((len(points[j]), len(points[k]), th, back))
-        points[j] += pa
-        headings[j] += ha
-        points[k] += pb
-        headings[k] += hb
-    verts = [vertices_at(boundaries[i], i, points[i], headings[i]) for i in range(n)]
+        pj, hj = points.setdefault(j, []), headings.setdefault(j, [])
+        pk, hk = points.setdefault(k, []), headings.setdefault(k, [])
+        spans.append((len(pj), len(pk), th, back))
+        pj += pa
+        hj += ha
+        pk += pb
+        hk += hb
+    verts = {i: vertices_at(boundaries[i], i, points[i], headings[i]) for i in points}
     e1, e2 = [], []
     for (j, k), ts, (oj, ok, th, back) in zip(pairs, tangents, spans):
         m = 3 * len(ts)
