@@ -79,8 +79,10 @@ def _measured(case, N):
 def _check(case, N):
     rows = [_measured(case, n) for n in (N, 2 * N)]
     (g1, _, J, _, _), (g2, _, _, _, _) = rows
-    for n, (g, bound, _, t, _) in zip((N, 2 * N), rows):
-        print(f"{case} N={n}: gap {g:.3e}  E/gap {t['estimate'] / g:.3f}  bound/gap {bound / g:.2f}")
+    for n, (g, bound, _, t, res) in zip((N, 2 * N), rows):
+        prior = ocp.discretisation_bound(res, res.problem.scene, method="a-priori")
+        print(f"{case} N={n}: gap {g:.3e}  E/gap {t['estimate'] / g:.3f}  bound/gap {bound / g:.2f}"
+              f"  (a-priori bound/gap {prior / g:.1e})")
         # the gap is ten times the solve's noise (|J* − J_N| ≤ 1.4e-9 ≈ 2e-10·J measured at N = 80–100, where
         # the discretisation error is below it), so the ratios below compare the bound with a real gap
         assert g > 2e-9 * J, (case, n, g, J)
