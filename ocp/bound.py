@@ -24,7 +24,7 @@ that it does not rely on the sign of δ:
 Assumptions, stated, not proved: V is differentiable at (q_g, r) and the grid
 sensitivities approximate its derivatives (false where V is not differentiable — a goal
 reached equally well by two paths, or where V grows like a square root of the end
-error); the second-order remainder is below E (δ and d are 1e-9 to 1e-5 where it was
+error); the second-order remainder is below E (|δ| ≤ 3e-5 and d ≤ 1e-2 where it was
 measured); d is the largest dip over 16 samples per interval of the exact flow. The
 factor 2 is a safety margin and 1e-8·|J_N| covers IPOPT's tolerance; neither is
 derived. Measured (``pytest tests/test_ocp_bound.py -m "slow or not slow" -s``), seeded from
