@@ -57,26 +57,208 @@ class DetourBound:
             self.polys.append((v, cum, c, size))
 
     def lengths(self, a, b) -> np.ndarray:
-        """Lower bounds (N,) of the cost of a free path between positions a and b (broadcast to (N, 2))."""
+        """Lower bounds (N,) of the cost of a free path between positions a and b (broadcast to (N, 2)).
+
+        The same numbers, bit for bit, as :meth:`_lengths_all` (every obstacle against every
+        segment), with two exact shortcuts. (1) A :class:`_CircleGrid` lists for each
+        segment the obstacles whose bounding circles it can meet; no other obstacle passes
+        the per-obstacle test. (2) For a polygon Q_j inside the disc D_j = disc(c_j, ρ_j),
+        with both ends outside D_j, a curve avoiding int D_j avoids int Q_j, so the detour
+        around Q_j is at most the closed-form detour around D_j (tangents and an arc, or
+        |ab| when the segment misses D_j); each segment first gets its largest such bound
+        and every disc computed, then a polygon is computed only when its bound, padded by
+        1e-9 relatively and by 1e-9·max |coordinate|, is not below the maximum so far (a
+        polygon skipped this way cannot raise it).
+        """
+        a, b, d, L, out, ok = self._prepare(a, b)
+        grid = self._grid()
+        pairs = None if grid is None else grid.pairs(a, d, L, np.flatnonzero(ok))
+        if pairs is None:                           # few obstacles, or coordinates too large for the grid's margin
+            return self._lengths_all(a, b)
+        rows, cols = pairs
+        tol = 1e-9 * grid.magnitude(a, b)
+        c, rho = grid.centres[cols], grid.radii[cols] * (1.0 + 1e-9) + tol
+        aa, bb, dd, LL = a[rows], b[rows], d[rows], L[rows]
+        t = np.clip(np.sum((c - aa) * dd, axis=1) / (LL * LL), 0.0, 1.0)
+        near = np.hypot(*(aa + t[:, None] * dd - c).T) < rho          # a superset of _apply's test
+        rows, cols, c, rho, aa, bb, LL = (x[near] for x in (rows, cols, c, rho, aa, bb, LL))
+        bound = np.full(len(rows), np.inf)
+        poly = (cols >= len(self.discs)) & (np.hypot(*(aa - c).T) > rho) & (np.hypot(*(bb - c).T) > rho)
+        bound[poly] = np.maximum(LL[poly], _around_disc(c[poly], rho[poly], aa[poly], bb[poly])) * (1.0 + 1e-9) + tol
+        order = np.lexsort((-bound, rows))
+        first = np.zeros(len(rows), dtype=bool)
+        first[order[np.r_[True, rows[order][1:] != rows[order][:-1]]]] = True
+        now = first | ~np.isfinite(bound)
+        self._apply_pairs(a, b, d, L, rows[now], cols[now], out)
+        later = ~now & ~(bound < out[rows])
+        self._apply_pairs(a, b, d, L, rows[later], cols[later], out)
+        return out
+
+    def _apply_pairs(self, a, b, d, L, rows, cols, out) -> None:
+        """:meth:`_apply` for (segment, obstacle) pairs, one call per obstacle (rows unique per obstacle)."""
+        order = np.argsort(cols, kind="stable")
+        rows, cols = rows[order], cols[order]
+        cut = np.flatnonzero(np.diff(cols)) + 1
+        for idx, js in zip(np.split(rows, cut), np.split(cols, cut)):
+            if len(idx):
+                self._apply(int(js[0]), a, b, d, L, idx, out)
+
+    def _lengths_all(self, a, b) -> np.ndarray:
+        """:meth:`lengths` testing every obstacle against every segment (the reference; O(n·N))."""
+        a, b, d, L, out, ok = self._prepare(a, b)
+        idx = np.flatnonzero(ok)
+        for j in range(len(self.discs) + len(self.polys)):
+            self._apply(j, a, b, d, L, idx, out)
+        return out
+
+    @staticmethod
+    def _prepare(a, b):
         a, b = np.broadcast_arrays(np.atleast_2d(np.asarray(a, dtype=float))[..., :2],
                                    np.atleast_2d(np.asarray(b, dtype=float))[..., :2])
         d = b - a
         L = np.hypot(d[:, 0], d[:, 1])
-        out = L.copy()
-        ok = L > 0
-        for c, R in self.discs:
-            t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.where(ok, L * L, 1.0), 0.0, 1.0)
-            idx = np.nonzero(ok & (np.hypot(*(a + t[:, None] * d - c).T) < R))[0]
-            if len(idx):
-                out[idx] = np.maximum(out[idx], _around_disc(c, R, a[idx], b[idx]))
-        for v, cum, c, size in self.polys:
-            # broad phase: the segment must come within the polygon's bounding circle
-            t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.where(ok, L * L, 1.0), 0.0, 1.0)
-            near = ok & (np.hypot(*(a + t[:, None] * d - c).T) < size)
-            idx = np.nonzero(near)[0]
-            if len(idx):
-                out[idx] = np.maximum(out[idx], _detour(v, cum, a[idx], b[idx], L[idx]))
-        return out
+        return a, b, d, L, L.copy(), L > 0
+
+    def _apply(self, j: int, a, b, d, L, idx, out) -> None:
+        """out[idx] ← max(out[idx], the detour around obstacle j) for the segments idx (L > 0) that meet its circle.
+
+        j < len(discs) is a grown disc, the rest index the polygons. Each segment's test is
+        elementwise, so it gives the same numbers for any subset of segments.
+        """
+        disc = j < len(self.discs)
+        if disc:
+            c, R = self.discs[j]
+        else:
+            v, cum, c, R = self.polys[j - len(self.discs)]
+        aa, dd, LL = a[idx], d[idx], L[idx]
+        # broad phase: the segment must come within the disc, or within the polygon's bounding circle
+        t = np.clip(np.einsum("ij,ij->i", c - aa, dd) / (LL * LL), 0.0, 1.0)
+        near = np.hypot(*(aa + t[:, None] * dd - c).T) < R
+        k = idx[near]
+        if len(k):
+            if disc:
+                out[k] = np.maximum(out[k], _around_disc(c, R, a[k], b[k]))
+            else:
+                out[k] = np.maximum(out[k], _detour(v, cum, a[k], b[k], L[k]))
+
+    def _grid(self):
+        if not hasattr(self, "_grid_cache"):
+            n = len(self.discs) + len(self.polys)
+            self._grid_cache = None
+            if n >= _GRID_MIN_OBSTACLES:
+                centres = np.array([c for c, _ in self.discs] + [p[2] for p in self.polys], dtype=float)
+                radii = np.array([R for _, R in self.discs] + [p[3] for p in self.polys], dtype=float)
+                self._grid_cache = _CircleGrid(centres, radii)
+        return self._grid_cache
+
+
+_GRID_MIN_OBSTACLES = 16
+"""Below this many obstacles :meth:`DetourBound.lengths` tests every obstacle (the grid would not pay)."""
+
+
+class _CircleGrid:
+    """A uniform grid over discs (c_j, ρ_j) that lists, for segments, a superset of the discs each one meets.
+
+    Each segment is clipped to the circles' extent (padded by a cell) and sampled at spacing
+    ≤ s = 2·median ρ (at least 1/1024 of the extent, so that a segment has at most ~1500
+    samples); cells are s/2 wide (coarser when huge circles would fill too many);
+    every point of the clipped segment is within s/2 of a sample, so a disc that the
+    segment meets holds a sample within ρ_j + s/2 of its centre. Disc j is listed in
+    every cell that meets the square of half-side ρ_j + s/2 + μ about c_j (μ = 1e-3 of
+    a cell, for rounding: the batch is refused, ``pairs`` returns None, when
+    1e-9·max |coordinate| is not below μ/2), and a segment's candidates are the discs
+    listed in its samples' cells.
+    """
+
+    def __init__(self, centres: np.ndarray, radii: np.ndarray):
+        self.centres, self.radii = centres, radii
+        self.n = len(radii)
+        lo = np.min(centres - radii[:, None], axis=0)
+        hi = np.max(centres + radii[:, None], axis=0)
+        self.step = max(2.0 * float(np.median(radii)), float(np.max(hi - lo)) / 1024)   # sample spacing s
+        g = 0.5 * self.step
+        while True:
+            margin = 1e-3 * g
+            pad = 0.5 * self.step + g               # the box: the circles' extent, padded past every square
+            self.lo, self.g, self.margin = lo - pad, g, margin
+            self.shape = tuple(int(v) for v in np.floor((hi + pad - self.lo) / g) + 1)
+            half = radii + 0.5 * self.step + margin
+            c0 = np.floor((centres - half[:, None] - self.lo) / g).astype(np.int64)
+            c1 = np.floor((centres + half[:, None] - self.lo) / g).astype(np.int64)
+            sizes = np.prod(c1 - c0 + 1, axis=1)
+            if sizes.sum() <= 4_000_000 + 64 * self.n:
+                break
+            g *= 2.0                               # huge circles: coarser cells
+        self.hi = self.lo + g * np.array(self.shape)
+        self.clip_lo, self.clip_hi = lo - g, hi + g     # segments are sampled inside the circles' extent, padded
+        # the (cell, disc) registrations, sorted by cell: CSR start and disc arrays
+        reps = np.repeat(np.arange(self.n), sizes)
+        k = np.arange(len(reps)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+        w = np.repeat(c1[:, 1] - c0[:, 1] + 1, sizes)
+        ix = np.repeat(c0[:, 0], sizes) + k // w
+        iy = np.repeat(c0[:, 1], sizes) + k % w
+        cell = ix * self.shape[1] + iy
+        order = np.argsort(cell, kind="stable")
+        self.discs = reps[order]
+        counts = np.bincount(cell, minlength=self.shape[0] * self.shape[1])
+        self.start = np.concatenate([[0], np.cumsum(counts)])
+
+    def magnitude(self, a: np.ndarray, b: np.ndarray) -> float:
+        """The largest |coordinate| of the segments' ends and of the grid's box (the scale of the rounding)."""
+        return max(float(np.max(np.abs(a), initial=0.0)), float(np.max(np.abs(b), initial=0.0)),
+                   float(np.max(np.abs(self.lo))), float(np.max(np.abs(self.hi))))
+
+    def pairs(self, a: np.ndarray, d: np.ndarray, L: np.ndarray, idx: np.ndarray):
+        """(segments, discs) of the candidate pairs among the segments idx (L > 0), sorted by disc; or None."""
+        with np.errstate(invalid="ignore", over="ignore"):
+            big = not 1e-9 * self.magnitude(a[idx], a[idx] + d[idx]) < 0.5 * self.margin
+        if big:                                     # rounding could pass the margin, or a coordinate is not finite
+            return None
+        # clip each segment a + t d, t ∈ [0, 1], to the circles' extent (padded by a cell)
+        t0 = np.zeros(len(idx))
+        t1 = np.ones(len(idx))
+        aa, dd = a[idx], d[idx]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for k in (0, 1):
+                u = (self.clip_lo[k] - aa[:, k]) / dd[:, k]
+                v = (self.clip_hi[k] - aa[:, k]) / dd[:, k]
+                flat = dd[:, k] == 0
+                inside = (aa[:, k] >= self.clip_lo[k]) & (aa[:, k] <= self.clip_hi[k])
+                t0 = np.maximum(t0, np.where(flat, np.where(inside, 0.0, np.inf), np.minimum(u, v)))
+                t1 = np.minimum(t1, np.where(flat, np.where(inside, 1.0, -np.inf), np.maximum(u, v)))
+        hit = t0 <= t1
+        idx, t0, t1 = idx[hit], t0[hit], t1[hit]
+        m = (np.floor((t1 - t0) * L[idx] / self.step) + 2).astype(np.int64)      # samples per segment
+        rows, cols = [], []
+        lo = 0
+        cum = np.cumsum(m)
+        while lo < len(idx):
+            hi = min(int(np.searchsorted(cum, (cum[lo - 1] if lo else 0) + 500_000)) + 1, len(idx))
+            r, c = self._chunk(a, d, idx[lo:hi], t0[lo:hi], t1[lo:hi], m[lo:hi])
+            rows.append(r)
+            cols.append(c)
+            lo = hi
+        if not rows:
+            return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        rows, cols = np.concatenate(rows), np.concatenate(cols)
+        order = np.argsort(cols, kind="stable")
+        return rows[order], cols[order]
+
+    def _chunk(self, a, d, idx, t0, t1, m):
+        """Candidate (segments, discs) of the segments idx, clipped to [t0, t1] and sampled at m points each."""
+        seg = np.repeat(np.arange(len(idx), dtype=np.int64), m)
+        i = np.arange(len(seg)) - np.repeat(np.cumsum(m) - m, m)
+        cell = np.zeros(len(seg), dtype=np.int64)
+        for k, mult in ((0, self.shape[1]), (1, 1)):
+            first = a[idx, k] + t0 * d[idx, k]
+            step = (t1 - t0) * d[idx, k] / (m - 1)
+            x = (first[seg] + i * step[seg] - self.lo[k]) * (1.0 / self.g)
+            cell += np.clip(x, 0, self.shape[k] - 1).astype(np.int64) * mult
+        first, count = self.start[cell], self.start[cell + 1] - self.start[cell]
+        seg = np.repeat(seg, count)
+        pos = np.repeat(first - (np.cumsum(count) - count), count) + np.arange(int(count.sum()))
+        key = np.unique(self.discs[pos] * len(idx) + seg)           # sorted by disc, then segment
+        return idx[key % len(idx)], key // len(idx)
 
 
 def _around_disc(c: np.ndarray, R: float, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -73,11 +73,13 @@ from . import _validate
 from .errors import InvalidConfigurationError, InvalidInputError, InvalidParameterError, InvalidSceneError, \
     InvalidShapeError, MwrError, combine, prefixed
 from .geometry.base import ConvexShape
+from .geometry.capsule import Capsule
 from .geometry.disc import Disc
 from .geometry.polygon import Polygon
 from .geometry.boundary import GrownBoundary
 from .geometry.distance import shape_distance
 from .geometry.registry import SHAPE_TYPES, from_dict
+from .geometry.rounded_box import RoundedBox
 from .robot import Robot
 
 __all__ = ["Scene", "Query", "load_scene", "CONTACT_TOL"]
@@ -136,10 +138,12 @@ def _text(value, label: str) -> str:
     return value
 
 
-def _check_free(shapes, r: float, q, label: str) -> None:
+def _check_free(shapes, r: float, q, label: str, index=None) -> None:
     """Raise if the robot centred at q is not free: sd((x, y), O_i) < r − CONTACT_TOL·max(r, |x|, |y|).
 
     ``shapes`` are (index, shape) pairs; the message names the nearest offending index.
+    ``index``, an :class:`_ObstacleIndex` over exactly these shapes, finds the same nearest
+    obstacle without evaluating the far ones.
     """
     for k in (0, 1):
         rule = _validate.magnitude_rule(float(q[k]))
@@ -148,8 +152,12 @@ def _check_free(shapes, r: float, q, label: str) -> None:
     if not shapes:
         return
     p = np.array(q[:2], dtype=float)
-    d = np.array([float(o.signed_distance(p)) for _, o in shapes])
-    k = int(np.argmin(d))
+    if index is not None and np.all(np.isfinite(p)):
+        k, dk = index.first_min(p, lambda i: float(shapes[i][1].signed_distance(p)))
+        d = {k: dk}
+    else:
+        d = np.array([float(o.signed_distance(p)) for _, o in shapes])
+        k = int(np.argmin(d))
     if d[k] < r - _free_tol(r, p):
         where = "; the centre is inside the obstacle" if d[k] < 0 else ""
         raise InvalidSceneError(f"{label} is in collision with obstacle {shapes[k][0]} "
@@ -259,6 +267,167 @@ def overlap_problems(shapes, r: float, boxes=None) -> list[str]:
     return out
 
 
+def _bounding_circle(o: ConvexShape) -> tuple[float, float, float]:
+    """(cx, cy, ρ) with O ⊂ disc(c, ρ), hence sd(p, O) ≥ |p − c| − ρ for every p.
+
+    (Inside O, the disc of radius −sd(p) about p lies in O ⊂ disc(c, ρ), so
+    |p − c| − sd(p) ≤ ρ; outside, dist(p, O) ≥ dist(p, disc(c, ρ)).) Closed forms for
+    discs, polygons, capsules and rounded boxes; any other shape uses its support
+    function h: max over O of |p − c| = max_θ (h(θ) − u(θ)·c), and on 256 equally spaced
+    θ the maximum is within the factor cos(π/256) of it.
+    """
+    if isinstance(o, Disc):
+        return float(o.center[0]), float(o.center[1]), float(o.radius)
+    if isinstance(o, Polygon):
+        v = np.asarray(o.vertices, dtype=float)
+        c = v.mean(axis=0)
+        return float(c[0]), float(c[1]), float(np.max(np.hypot(*(v - c).T)))
+    if isinstance(o, Capsule):
+        a, b = np.asarray(o.a, dtype=float), np.asarray(o.b, dtype=float)
+        c = 0.5 * (a + b)
+        return float(c[0]), float(c[1]), 0.5 * float(np.hypot(*(b - a))) + float(o.radius)
+    if isinstance(o, RoundedBox):                  # inside its w × h rectangle
+        return float(o.center[0]), float(o.center[1]), 0.5 * math.hypot(*o.size)
+    x0, y0, x1, y1 = _box(o)
+    c = np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1)])
+    theta = np.linspace(-math.pi, math.pi, 257)[:-1]
+    h = np.asarray(o.support(theta), dtype=float) - (np.cos(theta) * c[0] + np.sin(theta) * c[1])
+    return float(c[0]), float(c[1]), float(h.max()) / math.cos(math.pi / len(theta))
+
+
+class _ObstacleIndex:
+    """A k-d tree over the obstacles' bounding circles (centres c_j, radii ρ_j), for exact minima of sd.
+
+    ``lower(p, j) = |p − c_j| − ρ_j ≤ sd(p, O_j)`` lets an obstacle be skipped at p when
+    its lower bound exceeds a value already computed there by more than ``slack(p)``,
+    1e-9·(|p|_∞ + S) with S = max_j (|c_j|_∞ + ρ_j): the rounding of ρ_j, of |p − c_j|
+    and of the shapes' signed distances (closed forms, or root finding to adjacent
+    floats) is far below it. A skipped obstacle's computed sd is then larger than that
+    value, so the minimum (and the first index attaining it) is the all-obstacles one,
+    bit for bit: the same ``signed_distance`` calls on the same points (in batches of at
+    least two when the caller's batch has two or more, see :meth:`_evaluate`).
+    """
+
+    def __init__(self, obstacles):
+        from scipy.spatial import cKDTree
+
+        self.obstacles = obstacles
+        circles = np.array([_bounding_circle(o) for o in obstacles], dtype=float).reshape(-1, 3)
+        self.centres = circles[:, :2].copy()
+        self.radii = circles[:, 2] * (1.0 + 1e-12)
+        self.scale = float(np.max(np.max(np.abs(self.centres), axis=1) + self.radii, initial=0.0))
+        self.tree = cKDTree(self.centres)
+
+    def slack(self, p: np.ndarray) -> np.ndarray:
+        return 1e-9 * (np.max(np.abs(p), axis=-1) + self.scale) + 1e-300
+
+    def candidates(self, p: np.ndarray, bound: np.ndarray, k: int = 8):
+        """(point rows, obstacles) of every pair with |p − c_j| − ρ_j ≤ bound(p), grouped by obstacle.
+
+        The k nearest centres first, k growing ×4 for the points whose k-th centre is
+        still within reach (bound + max ρ); points needing more than a quarter of the
+        obstacles are scanned obstacle by obstacle (no (points × obstacles) array).
+        """
+        n = len(self.obstacles)
+        reach = bound + self.radii.max()
+        rows, cols = [], []
+        todo = np.nonzero(reach >= 0)[0]
+        while len(todo):
+            if 4 * k > n:                                     # a linear scan for the remaining points
+                q = p[todo]
+                for j in range(n):
+                    hit = np.hypot(*(q - self.centres[j]).T) - self.radii[j] <= bound[todo]
+                    rows.append(todo[hit])
+                    cols.append(np.full(int(hit.sum()), j))
+                break
+            dist, nn = self.tree.query(p[todo], k=k)
+            ok = dist - self.radii[np.minimum(nn, n - 1)] <= bound[todo, None]
+            ok &= nn < n
+            r_, c_ = np.nonzero(ok)
+            rows.append(todo[r_])
+            cols.append(nn[r_, c_])
+            todo = todo[dist[:, -1] <= reach[todo]]          # the k-th centre within reach: there may be more
+            k *= 4
+        rows = np.concatenate(rows) if rows else np.zeros(0, dtype=int)
+        cols = np.concatenate(cols) if cols else np.zeros(0, dtype=int)
+        order = np.argsort(cols, kind="stable")
+        return rows[order], cols[order]
+
+    def min_sd(self, p: np.ndarray, single=None, rows: int | None = None) -> np.ndarray:
+        """min_j sd(p, O_j) for finite points (P, 2), equal bit for bit to the all-obstacles minimum.
+
+        ``single``, for P = 1, is the point as the caller gave it (shape (2,)): shapes are
+        then called with it, as the all-obstacles evaluation would be (a 0-d evaluation
+        may round differently from a batch of one). ``rows`` is the size of the caller's
+        batch (default P), which decides whether a lone point is evaluated as a batch.
+        """
+        n = len(self.obstacles)
+        best = np.full(len(p), np.inf)
+        if not len(p):
+            return best
+        single = single if len(p) == 1 else None
+        batch = (len(p) if rows is None else rows) > 1
+        dist, nn = self.tree.query(p, k=min(n, 4))
+        dist, nn = dist.reshape(len(p), -1), nn.reshape(len(p), -1)
+        first = nn[np.arange(len(p)), np.argmin(dist - self.radii[nn], axis=1)]
+        self._evaluate(p, single, batch, best, np.arange(len(p)), first, sort=True)
+        pts, cols = self.candidates(p, best + self.slack(p))
+        keep = cols != first[pts]
+        self._evaluate(p, single, batch, best, pts[keep], cols[keep])
+        return best
+
+    def first_min(self, p: np.ndarray, value, shift: float = 0.0, absolute: bool = False) -> tuple[int, float]:
+        """(i, v): the first index i minimising value(i), and v, for one finite point p.
+
+        ``value(i)`` is sd(p, O_i) + shift (≥ ℓ_i = |p − c_i| − ρ_i + shift), or with
+        ``absolute`` its absolute value (≥ max(ℓ_i, 0)); obstacles are evaluated in
+        increasing order of that lower bound until it exceeds the best value by more than
+        the slack, so the skipped ones are larger and the answer is that of ``argmin`` over
+        all obstacles.
+        """
+        lower = np.hypot(*(p - self.centres).T) - self.radii + shift
+        if absolute:
+            lower = np.maximum(lower, 0.0)
+        slack = float(self.slack(p))
+        best, best_i = math.inf, -1
+        for i in np.argsort(lower, kind="stable"):
+            if lower[i] > best + slack:
+                break
+            v = value(int(i))
+            if best_i < 0 or v < best or (v == best and i < best_i):
+                best, best_i = v, int(i)
+        return best_i, best
+
+    def _evaluate(self, p, single, batch: bool, best, rows, cols, sort: bool = False) -> None:
+        """best[rows] ← min(best[rows], sd(p[rows], O_cols)), one ``signed_distance`` call per obstacle."""
+        if sort:
+            order = np.argsort(cols, kind="stable")
+            rows, cols = rows[order], cols[order]
+        cut = np.flatnonzero(np.diff(cols)) + 1
+        for rs, js in zip(np.split(rows, cut), np.split(cols, cut)):
+            if not len(rs):
+                continue
+            o = self.obstacles[int(js[0])]
+            if single is not None:
+                vals = np.asarray(o.signed_distance(single), dtype=float).reshape(1)
+            elif len(rs) == 1 and batch:
+                # a batch of one point takes other code paths (numpy's matmul turns a 1-row product into a
+                # matrix-vector one, rounded differently): the point twice is a batch like the caller's
+                vals = np.asarray(o.signed_distance(p[[rs[0], rs[0]]]), dtype=float)[:1]
+            else:
+                vals = np.asarray(o.signed_distance(p[rs]), dtype=float)
+            best[rs] = np.minimum(best[rs], vals)
+
+
+_INDEX_MIN_OBSTACLES = 32
+"""From this many obstacles, scene validation checks start, goal and queries through the index."""
+
+
+def _all_obstacles_min_sd(obstacles, p: np.ndarray) -> np.ndarray:
+    """min_j sd(p, O_j) evaluating every obstacle at every point (the reference for the index; O(n·P))."""
+    return np.min(np.stack([np.asarray(o.signed_distance(p), dtype=float) for o in obstacles]), axis=0)
+
+
 @dataclass(frozen=True)
 class Query:
     """A named start/goal pair stored with a scene (JSON ``queries``).
@@ -340,6 +509,7 @@ class Scene:
     queries: tuple[Query, ...] = ()
     _bounds_given: bool = field(default=False, init=False, repr=False, compare=False)
     _grown: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         if not isinstance(self.robot, Robot):
@@ -368,13 +538,17 @@ class Scene:
         errors += [InvalidSceneError(m) for m in magnitudes]
         if magnitudes:                          # no geometry with numbers out of range
             shapes = boxes = []
+        index = None
+        if len(shapes) >= _INDEX_MIN_OBSTACLES and len(shapes) == len(obstacles) and (
+                self.start is not None or self.goal is not None or self.queries):
+            index = self._index()               # the start, goal and query checks look only at near obstacles
         errors += [InvalidSceneError(m) for m in overlap_problems(shapes, self.robot.r, boxes)]
         for label in ("start", "goal"):
             q = getattr(self, label)
             if q is not None:
                 q = _collect(errors, _validate.configuration, q, label)
                 if q is not None:
-                    _collect(errors, _check_free, shapes, self.robot.r, q, label)
+                    _collect(errors, _check_free, shapes, self.robot.r, q, label, index)
                     object.__setattr__(self, label, q)
         queries = []
         for k, q in enumerate(tuple(self.queries)):
@@ -386,8 +560,8 @@ class Scene:
                 errors.append(InvalidSceneError(f"queries[{k}] is not a Query: got {type(q).__name__}"))
                 continue
             if q.valid:
-                _collect(errors, _check_free, shapes, self.robot.r, q.start, f"query {q.name!r}: start")
-                _collect(errors, _check_free, shapes, self.robot.r, q.goal, f"query {q.name!r}: goal")
+                _collect(errors, _check_free, shapes, self.robot.r, q.start, f"query {q.name!r}: start", index)
+                _collect(errors, _check_free, shapes, self.robot.r, q.goal, f"query {q.name!r}: goal", index)
             queries.append(q)
         names = [q.name for q in queries]
         if len(set(names)) != len(names):
@@ -405,7 +579,8 @@ class Scene:
 
     # --- validation -----------------------------------------------------------------
     def _check_free(self, q, label: str) -> None:
-        _check_free(list(enumerate(self.obstacles)), self.robot.r, q, label)
+        index = self._index() if len(self.obstacles) >= _INDEX_MIN_OBSTACLES else None
+        _check_free(list(enumerate(self.obstacles)), self.robot.r, q, label, index)
 
     def _default_bounds(self) -> tuple[float, float, float, float]:
         r = self.robot.r
@@ -435,7 +610,9 @@ class Scene:
     def clearance(self, points) -> np.ndarray:
         """min_i sd(p, O_i) − r for points (..., 2) or configurations (..., 3); +inf without obstacles.
 
-        ≥ 0 exactly where the robot centred at p is free (touching allowed).
+        ≥ 0 exactly where the robot centred at p is free (touching allowed). Each point
+        evaluates only the obstacles whose bounding circles can beat the nearest one
+        (:class:`_ObstacleIndex`); the minimum is the all-obstacles one, bit for bit.
         """
         p = _points(points)
         if p.ndim == 0 or p.shape[-1] not in (2, 3):
@@ -444,8 +621,19 @@ class Scene:
         p = p[..., :2]
         if not self.obstacles:
             return np.full(p.shape[:-1], np.inf)
-        d = np.min(np.stack([np.asarray(o.signed_distance(p), dtype=float) for o in self.obstacles]), axis=0)
-        return d - self.robot.r
+        flat = p.reshape(-1, 2)
+        d = np.empty(len(flat))
+        fin = np.all(np.abs(flat) <= 1e150, axis=1)    # finite, and squares that do not overflow in the k-d tree
+        d[fin] = self._index().min_sd(flat[fin], single=p if p.ndim == 1 else None, rows=len(flat))
+        if not np.all(fin):                         # NaN, ±inf or huge coordinates: every obstacle, as the definition
+            d[~fin] = _all_obstacles_min_sd(self.obstacles, flat[~fin])
+        return d.reshape(p.shape[:-1]) - self.robot.r
+
+    def _index(self) -> _ObstacleIndex:
+        """The k-d tree over the obstacles' bounding circles (built once, then cached)."""
+        if "index" not in self._cache:
+            self._cache["index"] = _ObstacleIndex(self.obstacles)
+        return self._cache["index"]
 
     def nearest_boundary(self, point) -> tuple[int, float]:
         """(i, |m_i(p)|) for the grown obstacle whose boundary ∂P_i is nearest to the point (x, y[, θ]).
@@ -454,9 +642,14 @@ class Scene:
         which obstacle a junction of a path touches.
         """
         p = np.asarray(point, dtype=float)[:2]
-        m = np.abs([float(self.grown(i).signed_distance(p)) for i in range(len(self.obstacles))])
-        i = int(np.argmin(m))
-        return i, float(m[i])
+        n = len(self.obstacles)
+        if n == 0 or not np.all(np.isfinite(p)):
+            m = np.abs([float(self.grown(i).signed_distance(p)) for i in range(n)])
+            i = int(np.argmin(m))
+            return i, float(m[i])
+        # m_i ≥ |p − c_i| − ρ_i − r, so |m_i| ≥ max(0, that): see _ObstacleIndex.first_min
+        return self._index().first_min(p, lambda i: abs(float(self.grown(i).signed_distance(p))), -self.robot.r,
+                                       absolute=True)
 
     def is_free(self, q):
         """Whether the robot centred at q (x, y[, θ]) is free (touching allowed, rounding allowance included).

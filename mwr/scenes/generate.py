@@ -16,9 +16,11 @@ import math
 import numpy as np
 
 from ..errors import InvalidParameterError, InvalidSceneError
-from ..geometry import Capsule, ConvexHull, Disc, Ellipse, RoundedBox
+from ..geometry import Capsule, ConvexHull, Disc, Ellipse, Polygon, RoundedBox
 from ..robot import Robot
-from ..scene import Scene
+from ..geometry import distance as _distance
+from ..geometry.distance import shape_distance
+from ..scene import Scene, _box, _magnitude_problems, _ObstacleIndex
 
 __all__ = ["KINDS", "random_scene"]
 
@@ -59,29 +61,116 @@ def random_scene(seed: int, n_obstacles: int, *, b: float = 0.5, r: float = 0.6,
     scale = 1.0
     side = max(8.0, math.sqrt(n_obstacles * math.pi * scale ** 2 / density))
     lo, hi = -0.5 * side, 0.5 * side
-    obstacles: list = []
+    placed = _Placed(robot, n_obstacles)
     for i in range(n_obstacles):
         for _ in range(tries):
             kind = kinds[int(rng.integers(len(kinds)))]
             shape = _shape(kind, rng, rng.uniform(lo, hi, size=2), scale)
-            try:
-                Scene(robot, tuple(obstacles) + (shape,))
-            except InvalidSceneError:
-                continue
-            obstacles.append(shape)
-            break
+            if placed.add(shape):
+                break
         else:
             raise InvalidSceneError(f"n_obstacles: could not place obstacle {i} of {n_obstacles} in {tries} draws "
                                     f"(side {side:.3g})")
-    scene = Scene(robot, tuple(obstacles), bounds=(lo - 2, lo - 2, hi + 2, hi + 2))
+    obstacles = placed.shapes
+    bounds = (float(lo - 2), float(lo - 2), float(hi + 2), float(hi + 2))
+    index = _ObstacleIndex(tuple(obstacles)) if obstacles else None
     ends = []
     for x0 in (lo - 1.0, hi - 1.0):                 # start on the left, goal on the right
         for _ in range(tries):
             p = np.array([x0 + rng.uniform(0, 2), rng.uniform(lo, hi)])
-            if not obstacles or float(scene.clearance(p)) >= margin:
+            if not obstacles or float(index.min_sd(p[None])[0] - r) >= margin:     # Scene.clearance(p) ≥ margin
                 ends.append((float(p[0]), float(p[1]), float(rng.uniform(-math.pi, math.pi))))
                 break
         else:
             raise InvalidSceneError("start/goal: no free position found")
-    return Scene(robot, tuple(obstacles), bounds=scene.bounds, start=ends[0], goal=ends[1],
-                 name=f"random_{seed}_{n_obstacles}", description=f"random_scene({seed}, {n_obstacles})")
+    scene = Scene(robot, tuple(obstacles), bounds=bounds, start=ends[0], goal=ends[1],
+                  name=f"random_{seed}_{n_obstacles}", description=f"random_scene({seed}, {n_obstacles})")
+    if index is not None:
+        scene._cache["index"] = index               # a function of the obstacles alone
+    return scene
+
+
+class _Placed:
+    """The obstacles placed so far, with the broad phase of :func:`mwr.scene.overlap_problems` kept in arrays.
+
+    :meth:`add` accepts a shape exactly when ``Scene(robot, placed + (shape,))`` would
+    validate: the shapes already placed are pairwise valid, so only the pairs (placed k,
+    new) can fail, and each is decided by the same steps as in ``overlap_problems`` — the
+    magnitude rules on the new shape, the bounding circles of the bounding boxes within
+    (ρ_k + ρ + 2r)(1 + 1e-9), the box gap ≤ 2r, then ``shape_distance(O_k, O).distance ≤ 2r``
+    (or NaN) rejects. The circle and gap tests run vectorised over every placed shape
+    (O(n) array work per draw); only the survivors get the exact distance.
+    """
+
+    def __init__(self, robot: Robot, capacity: int):
+        self.robot = robot
+        self.shapes: list = []
+        self.boxes = np.empty((max(capacity, 1), 4))
+
+    def add(self, shape) -> bool:
+        try:
+            with np.errstate(all="ignore"):
+                box = _box(shape)
+        except (ArithmeticError, ValueError):
+            return False
+        if _magnitude_problems(self.robot, [(0, shape)], [box]):
+            return False
+        m = len(self.shapes)
+        box = np.array(box, dtype=float)
+        two_r = 2 * self.robot.r
+        if m:
+            boxes = self.boxes[:m]
+            centres = 0.5 * (boxes[:, :2] + boxes[:, 2:])
+            radii = 0.5 * np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1])
+            centre = 0.5 * (box[:2] + box[2:])
+            radius = 0.5 * np.hypot(box[2] - box[0], box[3] - box[1])
+            if not (np.all(np.isfinite(centre)) and np.isfinite(radius)):
+                return False
+            near = np.hypot(*(centre - centres).T) <= (radius + radii + two_r) * (1.0 + 1e-9)
+            a = boxes[near]
+            gx = np.maximum(np.maximum(a[:, 0] - box[2], box[0] - a[:, 2]), 0.0)
+            gy = np.maximum(np.maximum(a[:, 1] - box[3], box[1] - a[:, 3]), 0.0)
+            for k in np.flatnonzero(near)[np.hypot(gx, gy) <= two_r]:
+                if not _farther_than(self.shapes[int(k)], shape, two_r):
+                    return False
+        self.shapes.append(shape)
+        self.boxes[m] = box
+        return True
+
+
+def _farther_than(a, b, two_r: float) -> bool:
+    """``shape_distance(a, b).distance > two_r``, skipping the refinement when the answer is already clear.
+
+    Closed-form pairs (discs, polygons) get :func:`~mwr.geometry.distance.shape_distance`
+    at once. Otherwise its generic path returns at least the largest of
+    D(θ) = −h_a(θ) − h_b(θ + π) on its 256-angle grid (a refined maximum replaces it only
+    when larger), so a grid value computed the same way above 2r answers yes, exactly.
+    And any points p ∈ a, q ∈ b bound the distance above, |p − q| ≥ dist(a, b), while the
+    returned value is a D(θ) at some θ, at most dist(a, b) plus the rounding of two support
+    values (ulps of the coordinates); so p, q within 2r − 1e-7·(1 + max |coordinate|) of
+    each other answer no. The points tried: the shapes' centres and their support points
+    along the best grid direction.
+    """
+    if isinstance(a, (Disc, Polygon)) and isinstance(b, (Disc, Polygon)):
+        return shape_distance(a, b).distance > two_r
+    grid = _distance._GRID
+    f = np.asarray(-a.support(grid) - b.support(grid + math.pi), dtype=float)
+    j = int(np.argmax(f))
+    if f[j] > two_r:
+        return True
+    pa = np.vstack([_centre(a), a.support_point(grid[j:j + 1])])
+    pb = np.vstack([_centre(b), b.support_point(grid[j:j + 1] + math.pi)])
+    gap = np.hypot(*(pa[:, None, :] - pb[None, :, :]).reshape(-1, 2).T)
+    scale = 1.0 + float(np.max(np.abs(np.vstack([pa, pb]))))
+    if np.all(np.isfinite(gap)) and float(gap.min()) <= two_r - 1e-7 * scale:
+        return False
+    return shape_distance(a, b).distance > two_r
+
+
+def _centre(o) -> np.ndarray:
+    """A point of the shape: its centre (a capsule's mid-axis point, a polygon's vertex mean)."""
+    if isinstance(o, Capsule):
+        return 0.5 * (np.asarray(o.a, dtype=float) + np.asarray(o.b, dtype=float))
+    if isinstance(o, Polygon):
+        return np.asarray(o.vertices, dtype=float).mean(axis=0)
+    return np.asarray(o.center, dtype=float)
