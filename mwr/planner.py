@@ -70,7 +70,7 @@ from .completion import complete
 from .errors import MwrError
 from .extremal import Extremal, extremal
 from .graph.contacts import contact_edges
-from .graph.edges import (Candidate, CandidatePool, Vertex, boundary_edge, boundary_edges, direct_edges,
+from .graph.edges import (Candidate, CandidatePool, Vertex, boundary_edge, direct_edges,
                           pair_edges_many, scene_free, terminal_pools)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
@@ -259,23 +259,27 @@ def build_graph(scene: Scene) -> SceneGraph:
     return _scene_graph(scene, None)
 
 
-def _scene_graph(scene: Scene, subset) -> SceneGraph:
+def _scene_graph(scene: Scene, subset, pairs=None) -> SceneGraph:
     """The scene graph among the obstacles of ``subset`` (sorted indices; None: all of them), cached.
 
-    Its pair edges are those of every pair within ``subset`` (from the scene's
-    :class:`_PairStore`, computed on first use) and its E4 edges join the vertices that
-    they put on each boundary; with every obstacle it is :func:`build_graph`.
+    Its pair edges are those of every pair within ``subset`` (or of the given ``pairs``
+    j < k), from the scene's :class:`_PairStore`, computed on first use; its E4 edges join
+    the vertices that they put on each boundary. With every obstacle it is :func:`build_graph`.
     """
     n = len(scene.obstacles)
     members = tuple(range(n)) if subset is None else tuple(subset)
-    key = (id(scene), None if len(members) == n else members)
+    if pairs is None:
+        pairs = [(j, k) for a, j in enumerate(members) for k in members[a + 1:]]
+        key = (id(scene), None if len(members) == n else members)
+    else:
+        pairs = list(pairs)
+        key = (id(scene), members, tuple(pairs))
     hit = _CACHE.get(key)
     if hit is not None and hit.scene is scene:
         return hit
     t0 = time.perf_counter()
     b = scene.robot.b
     timings: dict = {"tangents": 0.0, "collision": 0.0}
-    pairs = [(j, k) for a, j in enumerate(members) for k in members[a + 1:]]
     store = _build_pairs(scene, pairs, timings)
     keep = [c for p in pairs for c in store.kept[p] if c.family == "E1"]
     keep += [c for p in pairs for c in store.kept[p] if c.family == "E3"]
@@ -288,7 +292,8 @@ def _scene_graph(scene: Scene, subset) -> SceneGraph:
     t3 = time.perf_counter()
     tried = np.array([store.tried[p] for p in pairs], dtype=int).reshape(-1, 6).sum(axis=0)
     counts = {"E1": (int(tried[0]), int(tried[1])), "E2": (int(tried[4]), int(tried[5])),
-              "E3": (int(tried[2]), int(tried[3])), "E4": (len(e4), len(e4)), "scene_obstacles": len(members)}
+              "E3": (int(tried[2]), int(tried[3])), "E4": (len(e4), len(e4)), "scene_obstacles": len(members),
+              "scene_pairs": len(pairs)}
     timings["boundary"] = t3 - t2
     timings["pairs"] = t2 - t0
     sg = SceneGraph(scene, tuple(keep), tuple(e4), graph, counts, timings)
@@ -298,14 +303,81 @@ def _scene_graph(scene: Scene, subset) -> SceneGraph:
     return sg
 
 
-def _add(graph: nx.Graph, c: Candidate) -> None:
-    """Add the edge of ``c``, or replace a dearer one between the same vertices (by a new data dict)."""
+class _EdgeData(dict):
+    """An edge's data dict; an E4 edge's ``"path"`` is built when first read (the search needs its cost only).
+
+    The planner's graphs make their edge dicts with this class (networkx's
+    ``edge_attr_dict_factory``); ``data["path"]`` of an E4 edge added by
+    :func:`_add` from a :class:`_BoundaryEdge` is built from its ``"_e4"`` entry and kept.
+    """
+
+    __slots__ = ()
+
+    def __missing__(self, key):
+        if key == "path" and "_e4" in self:
+            j, bj, a, z, b = dict.__getitem__(self, "_e4")
+            path = self["path"] = boundary_edge(j, bj, a, z, b).path
+            return path
+        raise KeyError(key)
+
+
+@dataclass(frozen=True)
+class _BoundaryEdge:
+    """E4 from vertex ``u`` counter-clockwise along ∂P_j to ``v`` (same heading class), without its Path.
+
+    Its cost is the arc length (z.s − a.s) mod |∂P_j|, the cost of the one
+    :class:`~mwr.boundary_motion.BoundarySegment` that :func:`~mwr.graph.edges.boundary_edge`
+    builds (the same float); ``path`` builds that edge. A scene graph has several E4 edges
+    per vertex, and building each one's path (integrating its end pose) took most of the
+    graph's construction time on scenes of a few hundred obstacles.
+    """
+
+    u: Vertex
+    v: Vertex
+    obstacle: int
+    boundary: object = field(repr=False)
+    b: float
+    family = "E4"
+
+    @property
+    def cost(self) -> float:
+        return abs((self.v.s - self.u.s) % self.boundary.length)
+
+    @property
+    def path(self) -> Path:
+        return boundary_edge(self.obstacle, self.boundary, self.u, self.v, self.b).path
+
+
+def _boundary_edges(j: int, bj, vertices, b: float) -> list[_BoundaryEdge]:
+    """:func:`~mwr.graph.edges.boundary_edges` as :class:`_BoundaryEdge` records (the same vertex pairs)."""
+    out = []
+    for c in (1, -1):
+        vs = sorted({v for v in vertices if v.obstacle == j and v.c == c}, key=lambda v: v.s)
+        if len(vs) < 2:
+            continue
+        out += [_BoundaryEdge(a, z, j, bj, b) for a, z in zip(vs, vs[1:] + vs[:1])]
+    return out
+
+
+def _new_graph() -> nx.Graph:
+    graph = nx.Graph()
+    graph.edge_attr_dict_factory = _EdgeData
+    return graph
+
+
+def _add(graph: nx.Graph, c) -> None:
+    """Add the edge of ``c`` (a Candidate or a _BoundaryEdge), or replace a dearer one between the same
+    vertices (by a new data dict)."""
     data = graph.get_edge_data(c.u, c.v)
+    cost = c.cost
     if data is not None:
-        if c.cost >= data["cost"]:
+        if cost >= data["cost"]:
             return
         graph.remove_edge(c.u, c.v)           # never updated in place: _fork shares the data dicts
-    graph.add_edge(c.u, c.v, cost=c.cost, family=c.family, path=c.path, tail=c.u)
+    if isinstance(c, _BoundaryEdge):
+        graph.add_edge(c.u, c.v, cost=cost, family="E4", tail=c.u, _e4=(c.obstacle, c.boundary, c.u, c.v, c.b))
+    else:
+        graph.add_edge(c.u, c.v, cost=cost, family=c.family, path=c.path, tail=c.u)
 
 
 def _fork(graph: nx.Graph) -> nx.Graph:
@@ -314,7 +386,7 @@ def _fork(graph: nx.Graph) -> nx.Graph:
     networkx's ``copy`` rebuilds every data dict; here only the adjacency dicts are
     copied, so the scene graph that a query starts from stays as it was.
     """
-    out = nx.Graph()
+    out = _new_graph()
     out.graph.update(graph.graph)
     out._node.update(graph._node)
     out._adj.update((u, dict(nbrs)) for u, nbrs in graph._adj.items())
@@ -616,19 +688,20 @@ class _Families:
     timings: dict
 
 
-def _families(scene: Scene, q0, q1, subset=None, cap: float = math.inf, touches_p=None) -> _Families:
+def _families(scene: Scene, q0, q1, subset=None, cap: float = math.inf, touches_p=None, pairs=None) -> _Families:
     """The visibility-graph query of the module docstring (the families E1–E9 and the graph search).
 
     With ``subset`` (sorted obstacle indices) the graph is built on those obstacles only
     (pair edges among them, terminal edges to them; collisions are still checked against
     every obstacle), and every bound that decides which candidates are generated is
-    capped at ``cap``. If every obstacle that a path of cost ≤ ``cap`` can touch is in
-    ``subset`` and the answer costs ≤ ``cap``, it is the answer of the whole graph
-    (:func:`_families_bounded`).
+    capped at ``cap``; with ``pairs`` too, only those pairs' edges are built. If every
+    obstacle that a path of cost ≤ ``cap`` can touch is in ``subset``, every pair whose
+    edges such a path can use is in ``pairs``, and the answer costs ≤ ``cap``, it is the
+    answer of the whole graph (:func:`_families_bounded`).
     """
     t_start = time.perf_counter()
     b = scene.robot.b
-    sg = build_graph(scene) if subset is None else _scene_graph(scene, subset)
+    sg = build_graph(scene) if subset is None else _scene_graph(scene, subset, pairs)
     t1 = time.perf_counter()
 
     members = range(len(scene.obstacles)) if subset is None else subset
@@ -691,6 +764,33 @@ def _families(scene: Scene, q0, q1, subset=None, cap: float = math.inf, touches_
     return _Families(path, nx.freeze(graph), counts, timings)
 
 
+def _useful_pairs(scene: Scene, subset, q0, q1, bound: float) -> list[tuple[int, int]]:
+    """The pairs j < k of ``subset`` whose edges a path from q0 to q1 of cost ≤ ``bound`` can use.
+
+    Such a path's centre passes a point a of ∂P_j and then a point z of ∂P_k (or z, then a),
+    so its cost is at least |p0 − a| + |a − z| + |z − p1|; with ∂P_i inside the disc
+    D_i = (c_i, R_i) about its bounding box (the box of O_i, half diagonal plus r), that is
+    at least (|p0 − c_j| − R_j)⁺ + (|c_j − c_k| − R_j − R_k)⁺ + (|c_k − p1| − R_k)⁺. Pairs
+    whose bound (the smaller of the two orders) exceeds ``bound`` are left out: their
+    edges are on no such path, and the E4 edges between the remaining vertices of a
+    boundary are the chains of the full graph's E4 edges through the vertices left out.
+    """
+    idx = np.asarray(subset, dtype=int)
+    if len(idx) < 2:
+        return []
+    box = np.array([scene.obstacles[j].bounding_box() for j in idx.tolist()], dtype=float)
+    c = 0.5 * (box[:, :2] + box[:, 2:])
+    R = 0.5 * np.hypot(box[:, 2] - box[:, 0], box[:, 3] - box[:, 1]) + scene.robot.r
+    R = R * (1.0 + 1e-12) + 1e-12
+    d0 = np.maximum(0.0, np.hypot(*(c - np.asarray(q0[:2], dtype=float)).T) - R)
+    d1 = np.maximum(0.0, np.hypot(*(c - np.asarray(q1[:2], dtype=float)).T) - R)
+    a, z = np.triu_indices(len(idx), 1)
+    gap = np.maximum(0.0, np.hypot(*(c[a] - c[z]).T) - R[a] - R[z])
+    lower = gap + np.minimum(d0[a] + d1[z], d0[z] + d1[a])
+    keep = lower <= bound + 1e-9 * (1.0 + bound)
+    return list(zip(idx[a[keep]].tolist(), idx[z[keep]].tolist()))
+
+
 RESTRICT_ABOVE = 16
 """Scenes with more obstacles than this are queried on the obstacles a cheap enough path can touch
 (:func:`_families_bounded`); smaller ones on the whole scene graph (the same answer, fewer graphs)."""
@@ -713,7 +813,8 @@ def _families_bounded(scene: Scene, q0, q1) -> _Families:
     that the restricted graph has). Otherwise U becomes C (a feasible cost: one more
     round then succeeds) or, without an answer, 1.25 U, until T(U) is every obstacle. The
     first U is 1.02 times the RS distance plus b/2: tight, so that the last round's T(U)
-    is about T(answer), the least set any such argument needs. The pair edges are computed once per
+    is about T(answer), the least set any such argument needs. Within T(U) only the
+    pairs whose edges a path of cost ≤ U can use are built (:func:`_useful_pairs`). The pair edges are computed once per
     scene, for the pairs a query needs (:class:`_PairStore`), so growing T(U) adds only
     the new pairs. Scenes of at most :data:`RESTRICT_ABOVE` obstacles use the whole graph.
     """
@@ -728,16 +829,17 @@ def _families_bounded(scene: Scene, q0, q1) -> _Families:
         subset = tuple(j for j in range(n) if touches_p(j, bound))
         if len(subset) == n:
             return _families(scene, q0, q1, touches_p=touches_p)
-        fam = _families(scene, q0, q1, subset=subset, cap=bound, touches_p=touches_p)
+        fam = _families(scene, q0, q1, subset=subset, cap=bound, touches_p=touches_p,
+                        pairs=_useful_pairs(scene, subset, q0, q1, bound))
         if fam.path is not None and fam.path.cost <= bound:
             fam.counts["bound"] = bound
             return fam
         bound = fam.path.cost if fam.path is not None else _GROW * bound
 
 
-def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Graph, list[Candidate]]:
-    """The graph of the given free candidates plus the E4 boundary edges between their vertices."""
-    graph = nx.Graph()
+def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Graph, list[_BoundaryEdge]]:
+    """The graph of the given free candidates plus the E4 boundary edges between their vertices (paths on demand)."""
+    graph = _new_graph()
     graph.add_nodes_from(["I", "G"])
     for c in candidates:
         _add(graph, c)
@@ -747,7 +849,7 @@ def _graph(candidates: list[Candidate], scene: Scene, b: float) -> tuple[nx.Grap
             by_obstacle.setdefault(v.obstacle, []).append(v)
     e4 = []
     for j in sorted(by_obstacle):
-        e4 += boundary_edges(j, scene.grown(j), by_obstacle[j], b)
+        e4 += _boundary_edges(j, scene.grown(j), by_obstacle[j], b)
     for c in e4:
         _add(graph, c)
     return graph, e4
@@ -822,7 +924,7 @@ def _extend(graph: nx.Graph, candidates: list[Candidate], scene: Scene, b: float
             if v not in before:
                 pairs.add((vs[i - 1], v))
                 pairs.add((v, vs[(i + 1) % len(vs)]))
-        e4 += [boundary_edge(j, bj, a, z, b) for a, z in sorted(pairs)]
+        e4 += [_BoundaryEdge(a, z, j, bj, b) for a, z in sorted(pairs)]
     for c in e4:
         _add(graph, c)
     return e4
