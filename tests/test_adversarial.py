@@ -13,7 +13,8 @@ with r close to b and r ≫ b). For each plan:
 * the reference planner (the unbounded chain search, :mod:`mwr.reference`) at levels 1 and 2 is
   never below the plan − 1e-9.
 
-Default run: one scene of each layout (plan checks and the level-1 reference; the OCP on two).
+Default run: one scene of each layout (plan checks and the level-1 reference; the OCP on seed 2, and on
+seed 0 too under ``-m slow``).
 ``pytest -m slow``: 300 scenes with all checks, and multi-start OCP (10 seeds) on 20 of them.
 """
 
@@ -69,7 +70,10 @@ def test_adversarial_plan_is_exact_and_not_above_the_reference(fast_plans, seed)
     assert c is not None and c.configurations > 0 and (c.exhaustive or c.expanded > 200)
 
 
-@pytest.mark.parametrize("seed", [0, 2])
+# The OCP on seed 2 (cluster: three boundary arcs, the chain search stopped by its cap) runs by default; seed 0
+# (near start, 10 s of the default suite's OCP time) runs under ``pytest -m slow`` (here, and in
+# test_300_adversarial_scenes[0]).
+@pytest.mark.parametrize("seed", [pytest.param(0, marks=pytest.mark.slow), 2])
 def test_adversarial_plan_is_not_beaten_by_the_ocp(fast_plans, seed):
     sc, p = fast_plans[seed]
     _ocp_not_cheaper(sc, p)

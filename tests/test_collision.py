@@ -420,7 +420,8 @@ def dense_check(oracle, q, kinds, amount, b, r, res: BatchClearance):
 # Issue 17, item 9: the dense fixture of 10^4 segments (each sampled at 10^4 instants) took 94 s of CPU, a quarter
 # of the default suite. The default run checks DEFAULT_SEGMENTS of them, drawn the same way (every shape type,
 # both outcomes, contacts); the full 10^4 run under `pytest -m slow` (test_against_dense_check_full_size).
-DEFAULT_SEGMENTS = 2_000
+# 800 puts every type at its floor of 160 segments (8 shapes each): 1440 segments in all.
+DEFAULT_SEGMENTS = 800
 FULL_SEGMENTS = 10_000
 
 
@@ -538,10 +539,17 @@ def mixed_scene(rng, names):
     return obs, oracles
 
 
-def test_many_obstacles_is_min_over_single():
+# The batch checks below are identities per segment: the default run draws fewer segments, the original counts run
+# under ``pytest -m slow``.
+def _sizes(default, full):
+    return pytest.mark.parametrize("n", [default, pytest.param(full, marks=pytest.mark.slow)])
+
+
+@_sizes(500, 1500)
+def test_many_obstacles_is_min_over_single(n):
     rng = np.random.default_rng(11)
     obs, _ = mixed_scene(rng, PRESENT)
-    q, kinds, amount, b = random_segments(rng, 1500, (4.8, 1.6), 6.0, 0.9)
+    q, kinds, amount, b = random_segments(rng, n, (4.8, 1.6), 6.0, 0.9)
     res = batch_clearance(q, kinds, amount, b, obs, 0.9)
     single = [batch_clearance(q, kinds, amount, b, [o], 0.9) for o in obs]
     mins = np.stack([s.min_clearance for s in single])
@@ -600,10 +608,11 @@ def test_rotation_in_place_is_a_point_check():
     assert c0.min_clearance == pytest.approx(min(float(o(np.array([[1.0, 1.0]]))[0]) for o in oracles) - r, abs=1e-9)
 
 
-def test_rigid_motion_invariance():
+@_sizes(600, 1200)
+def test_rigid_motion_invariance(n):
     rng = np.random.default_rng(8)
     obs, _ = mixed_scene(rng, PRESENT)
-    q, kinds, amount, b = random_segments(rng, 1200, (4.8, 1.6), 6.0, 0.8)
+    q, kinds, amount, b = random_segments(rng, n, (4.8, 1.6), 6.0, 0.8)
     res = batch_clearance(q, kinds, amount, b, obs, 0.8)
     ang, tx, ty = 1.234, -7.5, 3.25
     moved = [o.moved(ang, (tx, ty)) for o in obs]
@@ -620,15 +629,16 @@ def test_rigid_motion_invariance():
     frac = np.where(dur > 0, np.maximum(res.first_contact - 1e-6, 0.0) / np.where(dur > 0, dur, 1.0), 0.0)
     early = batch_clearance(q, kinds, np.where(both, amount * frac, amount), b, obs, 0.8, contact=False)
     ok = both & (kinds != "P") & (early.min_clearance > 1e-9)
-    assert ok.sum() > 100
+    assert ok.sum() > n // 12
     np.testing.assert_allclose(res2.first_contact[ok], res.first_contact[ok], atol=1e-6, rtol=0)
 
 
-def test_path_clearance_and_is_free():
+@_sizes(30, 60)
+def test_path_clearance_and_is_free(n):
     rng = np.random.default_rng(4)
     obs, oracles = mixed_scene(rng, PRESENT)
     r = 0.6
-    for _ in range(60):
+    for _ in range(n):
         q0 = (rng.uniform(-1, 10), rng.uniform(-1, 4), rng.uniform(-math.pi, math.pi))
         segs = tuple(Segment(str(k), float(a)) for k, a in
                      zip(rng.choice(list("SLRP"), 4), rng.uniform(-2, 2, 4)))

@@ -37,7 +37,26 @@ def _check_image(path: pathlib.Path):
     assert float(np.asarray(img[..., :3], dtype=float).var()) > 1e-4, f"{path.name} is blank"
 
 
-def test_make_all_fast_writes_every_figure(tmp_path):
+def _check_all_written(out_dir, names, stdout):
+    assert len(names) >= 6
+    for name in names:
+        _check_image(out_dir / f"{name}.png")
+        pdf = (out_dir / f"{name}.pdf").read_bytes()
+        assert pdf[:5] == b"%PDF-" and len(pdf) > 2000
+    assert f"{2 * len(names)} files" in stdout
+
+
+def test_make_all_fast_writes_every_figure(figmod, tmp_path, capsys):
+    """make_all's command line (``main``) in this process: its plans are the suite's cached ones, and no second
+    interpreter imports mwr and matplotlib (the script as a subprocess: the slow test below)."""
+    make_all = figmod("make_all")
+    assert make_all.main(["--fast", "--out", str(tmp_path)]) == 0
+    _check_all_written(tmp_path, make_all.FIGURES, capsys.readouterr().out)
+
+
+@pytest.mark.slow
+def test_make_all_script_fast_writes_every_figure(tmp_path):
+    """``python paper_figures/make_all.py --fast`` as its own process, from another working directory."""
     env = dict(os.environ, MPLBACKEND="Agg")
     res = subprocess.run([sys.executable, str(FIG_DIR / "make_all.py"), "--fast", "--out", str(tmp_path)],
                          capture_output=True, text=True, env=env, timeout=600, cwd=tmp_path)
@@ -47,12 +66,7 @@ def test_make_all_fast_writes_every_figure(tmp_path):
         names = importlib.import_module("make_all").FIGURES
     finally:
         sys.path.remove(str(FIG_DIR))
-    assert len(names) >= 6
-    for name in names:
-        _check_image(tmp_path / f"{name}.png")
-        pdf = (tmp_path / f"{name}.pdf").read_bytes()
-        assert pdf[:5] == b"%PDF-" and len(pdf) > 2000
-    assert f"{2 * len(names)} files" in res.stdout
+    _check_all_written(tmp_path, names, res.stdout)
 
 
 def test_make_all_rejects_unknown_names(figmod, tmp_path):

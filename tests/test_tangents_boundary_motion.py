@@ -69,8 +69,17 @@ def integrate(path: Path, r: float) -> np.ndarray:
     return q
 
 
-@pytest.mark.parametrize("shape", [Disc((0, 0), 1.0), Polygon([(0, 0), (2, 0), (2.5, 1), (0.5, 2)])])
-@pytest.mark.parametrize("heading_class, ds", [(1, 1.7), (1, -2.3), (-1, 1.1), (-1, -0.6)])
+# Each case costs 1–2 s (the ODE calls Path.wheel_speeds at every step). The default run takes, on each shape, both
+# heading classes and both directions along ∂P, and between the two shapes all four (class, direction) pairs;
+# ``pytest -m slow`` runs the other four of the 2 × 4 grid.
+_SHAPES = {"disc": Disc((0, 0), 1.0), "polygon": Polygon([(0, 0), (2, 0), (2.5, 1), (0.5, 2)])}
+_DEFAULT_MOTIONS = {("disc", 1, 1.7), ("disc", -1, -0.6), ("polygon", 1, -2.3), ("polygon", -1, 1.1)}
+_MOTIONS = [pytest.param(_SHAPES[name], hc, ds, id=f"{name}-{hc}-{ds}",
+                         marks=() if (name, hc, ds) in _DEFAULT_MOTIONS else pytest.mark.slow)
+            for name in _SHAPES for hc, ds in ((1, 1.7), (1, -2.3), (-1, 1.1), (-1, -0.6))]
+
+
+@pytest.mark.parametrize("shape, heading_class, ds", _MOTIONS)
 def test_boundary_motion_is_the_wheel_integral(shape, heading_class, ds):
     b, r = 0.5, 0.8
     g = GrownBoundary(shape, r)
