@@ -72,11 +72,13 @@ class DetourBound:
         """
         a, b, d, L, out, ok = self._prepare(a, b)
         grid = self._grid()
-        pairs = None if grid is None else grid.pairs(a, d, L, np.flatnonzero(ok))
-        if pairs is None:                           # few obstacles, or coordinates too large for the grid's margin
-            return self._lengths_all(a, b)
-        rows, cols = pairs
-        tol = 1e-9 * grid.magnitude(a, b)
+        idx = np.flatnonzero(ok)                    # finite L > 0 (NaN is not > 0)
+        with np.errstate(invalid="ignore", over="ignore"):
+            scale = None if grid is None else grid.magnitude(a[idx], b[idx])
+        if grid is None or not 1e-9 * scale < 0.5 * grid.margin:
+            return self._lengths_all(a, b)          # few obstacles, or rounding could pass the grid's margin (or inf)
+        rows, cols = grid.pairs(a, d, L, idx)
+        tol = 1e-9 * scale
         c, rho = grid.centres[cols], grid.radii[cols] * (1.0 + 1e-9) + tol
         aa, bb, dd, LL = a[rows], b[rows], d[rows], L[rows]
         t = np.clip(np.sum((c - aa) * dd, axis=1) / (LL * LL), 0.0, 1.0)
@@ -165,9 +167,9 @@ class _CircleGrid:
     every point of the clipped segment is within s/2 of a sample, so a disc that the
     segment meets holds a sample within ρ_j + s/2 of its centre. Disc j is listed in
     every cell that meets the square of half-side ρ_j + s/2 + μ about c_j (μ = 1e-3 of
-    a cell, for rounding: the batch is refused, ``pairs`` returns None, when
-    1e-9·max |coordinate| is not below μ/2), and a segment's candidates are the discs
-    listed in its samples' cells.
+    a cell, for rounding: :meth:`DetourBound.lengths` does not use the grid for a batch
+    whose 1e-9·max |coordinate| is not below μ/2), and a segment's candidates are the
+    discs listed in its samples' cells.
     """
 
     def __init__(self, centres: np.ndarray, radii: np.ndarray):
@@ -209,11 +211,10 @@ class _CircleGrid:
                    float(np.max(np.abs(self.lo))), float(np.max(np.abs(self.hi))))
 
     def pairs(self, a: np.ndarray, d: np.ndarray, L: np.ndarray, idx: np.ndarray):
-        """(segments, discs) of the candidate pairs among the segments idx (L > 0), sorted by disc; or None."""
-        with np.errstate(invalid="ignore", over="ignore"):
-            big = not 1e-9 * self.magnitude(a[idx], a[idx] + d[idx]) < 0.5 * self.margin
-        if big:                                     # rounding could pass the margin, or a coordinate is not finite
-            return None
+        """(segments, discs) of the candidate pairs among the segments idx (L > 0), sorted by disc.
+
+        The caller makes sure that 1e-9·:meth:`magnitude` of these segments is below μ/2.
+        """
         # clip each segment a + t d, t ∈ [0, 1], to the circles' extent (padded by a cell)
         t0 = np.zeros(len(idx))
         t1 = np.ones(len(idx))
@@ -257,7 +258,8 @@ class _CircleGrid:
         first, count = self.start[cell], self.start[cell + 1] - self.start[cell]
         seg = np.repeat(seg, count)
         pos = np.repeat(first - (np.cumsum(count) - count), count) + np.arange(int(count.sum()))
-        key = np.unique(self.discs[pos] * len(idx) + seg)           # sorted by disc, then segment
+        key = np.sort(self.discs[pos] * len(idx) + seg)             # by disc, then segment
+        key = key[np.r_[True, key[1:] != key[:-1]]]
         return idx[key % len(idx)], key // len(idx)
 
 

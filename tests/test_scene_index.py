@@ -215,9 +215,9 @@ def test_detour_lengths_equal_the_all_obstacles_loop(seed, n, kinds, count):
     # fans (one end shared), both ways round
     assert np.array_equal(db.lengths(a[0], b), _all_obstacles_lengths(db, a[0], b))
     assert np.array_equal(db.lengths(a, b[-1]), _all_obstacles_lengths(db, a, b[-1]))
-    if n >= 16:                                                           # the grid path was taken
-        d = b - a
-        assert db._grid().pairs(a, d, np.hypot(*d.T), np.flatnonzero(np.hypot(*d.T) > 0)) is not None
+    if n >= 16:                                                           # the grid path is taken
+        grid = db._grid()
+        assert grid is not None and 1e-9 * grid.magnitude(a, b) < 0.5 * grid.margin
 
 
 def test_detour_lengths_far_from_the_origin_and_non_finite():
@@ -229,6 +229,10 @@ def test_detour_lengths_far_from_the_origin_and_non_finite():
     with np.errstate(all="ignore"):
         assert np.array_equal(db.lengths(a, b), _all_obstacles_lengths(db, a, b), equal_nan=True)
     assert np.array_equal(db.lengths(a[3:], b[3:]), _all_obstacles_lengths(db, a[3:], b[3:]))
+    with np.errstate(all="ignore"):                                       # one NaN end among finite segments
+        assert np.array_equal(db.lengths(a[:1], b[:1]), [np.nan], equal_nan=True)
+        got = db.lengths(a[[0] + list(range(3, 400))], b[[0] + list(range(3, 400))])
+    assert np.isnan(got[0]) and np.array_equal(got[1:], _all_obstacles_lengths(db, a[3:400], b[3:400]))
 
 
 # ======================================================================================
