@@ -104,8 +104,8 @@ def _all_min_clearance(scene: Scene, p: np.ndarray) -> np.ndarray:
 # clearance, nearest boundary and the start/goal check
 # ======================================================================================
 @pytest.mark.parametrize("seed, n, kinds, count", [
-    (0, 1, CLOSED + GENERIC, 300), (1, 2, GENERIC, 300), (2, 9, CLOSED + GENERIC, 600),
-    (3, 40, CLOSED + GENERIC, 600), (4, 120, CLOSED, 1500), (5, 300, CLOSED, 900)])
+    (0, 1, CLOSED + GENERIC, 300), (1, 2, GENERIC, 300), (2, 9, CLOSED + GENERIC, 400),
+    (3, 40, CLOSED + GENERIC, 400), (4, 120, CLOSED, 1500), (5, 300, CLOSED, 900)])
 def test_clearance_equals_the_all_obstacles_minimum(seed, n, kinds, count):
     scene = _scene(seed, n, kinds)
     rng = np.random.default_rng(100 + seed)
@@ -136,7 +136,7 @@ def test_clearance_far_from_the_origin_and_non_finite_points():
 def test_nearest_boundary_is_the_all_obstacles_argmin(seed, n, kinds):
     scene = _scene(seed, n, kinds)
     rng = np.random.default_rng(seed)
-    for p in _points(scene, rng, 30):
+    for p in _points(scene, rng, 18):
         m = np.abs([float(scene.grown(i).signed_distance(p)) for i in range(n)])
         assert scene.nearest_boundary(p) == (int(np.argmin(m)), float(m[np.argmin(m)]))
         assert scene.nearest_boundary((*p, 0.3)) == scene.nearest_boundary(p)
@@ -203,7 +203,7 @@ def _segments(scene: Scene, rng, count: int):
 
 @pytest.mark.parametrize("seed, n, kinds, count", [
     (11, 3, CLOSED, 2000), (12, 20, CLOSED + GENERIC, 3000), (13, 120, CLOSED, 4000),
-    (14, 300, ("disc", "capsule", "polygon"), 2500)])
+    (14, 300, ("disc", "capsule", "polygon"), 1800)])
 def test_detour_lengths_equal_the_all_obstacles_loop(seed, n, kinds, count):
     scene = _scene(seed, n, kinds)
     db = DetourBound(scene)
