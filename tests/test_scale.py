@@ -116,3 +116,29 @@ def test_forced_bounded_query_on_the_slow_random_scenes(seed, n, monkeypatch):
         assert bounded.path is None
         return
     assert bounded.path.cost == pytest.approx(full.path.cost, rel=1e-12, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", ["random_30_0", "warehouse_4x5"])
+def test_edges_left_out_of_a_bounded_query_are_on_no_path_below_its_bound(name):
+    """Every kept pair edge of the full build that the bounded query leaves out (its pair pruned by
+    _useful_pairs, or an obstacle outside T(U)) costs, with the RS distances from q_I to it and from it
+    to q_G (the obstacle-free optimum, a lower bound of any path), more than the bound U."""
+    sc = SCENES[name]()
+    q0, q1 = sc.start, sc.goal
+    fam = planner._families_bounded(sc, q0, q1)
+    bound = fam.counts["bound"]
+    touches = planner._touch_test(sc, sc.robot.b, q0, q1)
+    subset = tuple(j for j in range(len(sc.obstacles)) if touches(j, bound))
+    used = set(planner._useful_pairs(sc, subset, q0, q1, bound))
+    mwr.build_graph(sc)                                  # every pair's edges into the store
+    store = planner._pair_store(sc)
+    left = [c for p, cands in store.kept.items() if p not in used for c in cands]
+    assert len(left) > 100 and len(used) > 0
+    start = np.array([c.path.start for c in left])
+    end = np.array([c.path.end for c in left])
+    cost = np.array([c.cost for c in left])
+    b = sc.robot.b
+    d = lambda a, z: np.asarray(mwr.free_distance(a, z, b), dtype=float)      # noqa: E731
+    Q0, Q1 = np.broadcast_to(q0, start.shape), np.broadcast_to(q1, start.shape)
+    through = cost + np.minimum(d(Q0, start) + d(end, Q1), d(Q0, end) + d(start, Q1))
+    assert np.all(through > bound), (through.min(), bound)
