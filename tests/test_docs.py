@@ -99,12 +99,8 @@ def _workdir(tmp_path):
     return tmp_path
 
 
-def _run(cmd: str, cwd, scheduler: str | None = None):
-    import os
-    import shlex
-    import subprocess
-    import sys
-
+def _small(cmd: str, scheduler: str | None = None) -> str:
+    """The form of a README command run here (small inputs, outputs into the working directory)."""
     cmd = _SMALL.get(cmd, cmd)
     if cmd.startswith("mwr sweep"):
         cmd += " --limit 3 --quiet"
@@ -112,6 +108,17 @@ def _run(cmd: str, cwd, scheduler: str | None = None):
             cmd = re.sub(r"--scheduler \S+", f"--scheduler {scheduler}", cmd)
     if cmd == "mwr demo":
         cmd += " --out demo.png"
+    return cmd
+
+
+def _run(cmd: str, cwd, scheduler: str | None = None):
+    """``python -m mwr ...`` in ``cwd``, as a shell would run the README's command."""
+    import os
+    import shlex
+    import subprocess
+    import sys
+
+    cmd = _small(cmd, scheduler)
     env = dict(os.environ, MPLBACKEND="Agg")
     res = subprocess.run([sys.executable, "-m", "mwr", *shlex.split(cmd)[1:]], cwd=cwd, env=env,
                          capture_output=True, text=True, timeout=900)
@@ -125,9 +132,30 @@ def test_readme_commands_are_found():
     assert any(c.startswith("mwr sweep") for c in cmds) and len(cmds) >= 9
 
 
-@pytest.mark.parametrize("cmd", [c for c in _readme_commands() if not any(w in c for w in _SLOW_WORDS)])
-def test_readme_command_runs(cmd, tmp_path):
-    """Each quick README command exits 0 in a directory holding the README's own scene file."""
+_QUICK = [c for c in _readme_commands() if not any(w in c for w in _SLOW_WORDS)]
+
+
+@pytest.mark.parametrize("cmd", _QUICK)
+def test_readme_command_runs(cmd, tmp_path, monkeypatch, capsys):
+    """Each quick README command exits 0 in a directory holding the README's own scene file: the command line's
+    ``main`` in this process (no second interpreter to start; ``python -m mwr`` itself is tests/test_cli.py's, and
+    each of these commands as its own process is the slow test below)."""
+    import shlex
+
+    from mwr import cli
+
+    monkeypatch.chdir(_workdir(tmp_path))
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    rc = cli.main(shlex.split(_small(cmd))[1:])
+    out, err = capsys.readouterr()
+    assert rc == 0, (cmd, out[-2000:], err[-2000:])
+    assert out.strip()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("cmd", _QUICK)
+def test_readme_command_runs_as_a_process(cmd, tmp_path):
+    """The same commands as ``python -m mwr ...`` in their own process."""
     res = _run(cmd, _workdir(tmp_path))
     assert res.stdout.strip()
 

@@ -41,10 +41,11 @@ def assert_pmp(path: Path, e) -> None:
     assert np.allclose(lam[:, :2], e.c[:2]) and np.allclose(lam[:, 2], e.c[0] * q[:, 1] - e.c[1] * q[:, 0] + e.c[2])
 
 
-def test_pmp_along_shortest_paths():
+@pytest.mark.parametrize("n", [1000, pytest.param(3000, marks=pytest.mark.slow)])   # 3000 pairs: 4 s, under slow
+def test_pmp_along_shortest_paths(n):
     rng = np.random.default_rng(2026)
-    b = rng.uniform(0.1, 2.0, 3000)
-    q0, q1 = random_pairs(rng, 3000, b, reach=10.0)
+    b = rng.uniform(0.1, 2.0, n)
+    q0, q1 = random_pairs(rng, n, b, reach=10.0)
     classes = collections.Counter()
     for a, c, bb in zip(q0, q1, b):
         p = mwr.shortest_free_path(a, c, bb)

@@ -25,7 +25,13 @@ def test_notebooks_are_there_and_stored_without_outputs():
             f"{p.name} is stored with outputs"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+# 03_cross_validation (13 s: ocp.crosscheck on three scenes, the code path of tests/test_ocp_crosscheck.py and of
+# `mwr plan --check-ocp` in tests/test_cli.py) executes under ``pytest -m slow``; the others by default.
+SLOW_NOTEBOOKS = {"03_cross_validation"}
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=pytest.mark.slow if p.stem in SLOW_NOTEBOOKS else ())
+                                  for p in NOTEBOOKS])
 def test_notebook_executes(path, monkeypatch, tmp_path):
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
@@ -42,7 +48,7 @@ def test_notebook_executes(path, monkeypatch, tmp_path):
 
 @pytest.mark.slow
 def test_experiments_notebook_at_full_size(monkeypatch, tmp_path):
-    """05_experiments with its full sweep: ≥ 500 planner queries (the default run above has 60) and 8 OMPL queries."""
+    """05_experiments with its full sweep: ≥ 500 planner queries (the default run above has 16) and 8 OMPL queries."""
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     monkeypatch.setenv("MPLBACKEND", "Agg")

@@ -186,7 +186,9 @@ def test_two_touch_plan_is_the_limit_of_the_ocp(two_touches):
     assert gaps[1] <= max(0.5 * gaps[0], 1e-9), gaps
 
 
-@pytest.mark.parametrize("seed", FAST_SEEDS[:4])
+# Seed 1 (its three re-plans cost 4 s, the most of the four) runs under ``pytest -m slow``; seeds 2, 4 and 6, each
+# with a boundary arc, by default.
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s == 1 else s for s in FAST_SEEDS[:4]])
 def test_random_invariances(fast_plans, seed):
     """Acceptance 4: rigid motion, scaling and time reversal leave the cost unchanged (scaled by the factor)."""
     sc, p = fast_plans[seed]

@@ -54,6 +54,13 @@ def in_process():
     return sweep(SPEC40, workers=0, progress=False)
 
 
+@pytest.fixture(scope="module")
+def small_whole():
+    """The uninterrupted in-process table of SMALL, swept once for the tests that compare against it (each sweep
+    plans its queries afresh, cache=False); they only read it."""
+    return sweep(SMALL, workers=0, progress=False)
+
+
 def test_cluster_and_in_process_tables_agree_with_direct_plans(in_process, tmp_path):
     assert len(in_process) == 40
     out = tmp_path / "forty.parquet"
@@ -92,8 +99,8 @@ def test_cluster_and_in_process_tables_agree_with_direct_plans(in_process, tmp_p
     assert arcs.any() and (in_process.loc[arcs, "cost"] > in_process.loc[arcs, "rs_bound"]).all()
 
 
-def test_interrupted_sweep_resumes_to_the_uninterrupted_table(tmp_path):
-    whole = sweep(SMALL, workers=0, progress=False)
+def test_interrupted_sweep_resumes_to_the_uninterrupted_table(tmp_path, small_whole):
+    whole = small_whole
     assert len(whole) == 12
     out = tmp_path / "small.parquet"
     seen = []
@@ -117,8 +124,8 @@ def test_interrupted_sweep_resumes_to_the_uninterrupted_table(tmp_path):
     assert_same_rows(read_table(out), whole)
 
 
-def test_limit_then_resume_on_csv(tmp_path):
-    whole = sweep(SMALL, workers=0, progress=False)
+def test_limit_then_resume_on_csv(tmp_path, small_whole):
+    whole = small_whole
     out = tmp_path / "small.csv"
     first = sweep(SMALL, out, workers=0, progress=False, limit=7)
     assert len(first) == 7 and out.read_text().startswith("key,")
@@ -221,7 +228,7 @@ def test_random_queries_are_stable_and_free():
     assert task_queries(other.tasks[0], scene)[0][1] != qs[0][1]
 
 
-def test_cli_sweep_in_process_and_resume(tmp_path, capsys, monkeypatch):
+def test_cli_sweep_in_process_and_resume(tmp_path, capsys, monkeypatch, small_whole):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "s.json").write_text(json.dumps(SMALL))
     assert cli.main(["sweep", "s.json", "--workers", "0", "--limit", "4"]) == 0
@@ -229,7 +236,7 @@ def test_cli_sweep_in_process_and_resume(tmp_path, capsys, monkeypatch):
     assert "sweep: 4 rows (4 new) in s.parquet: optimal 4;" in out
     assert cli.main(["sweep", "s.json", "--workers", "0", "-o", "s.parquet"]) == 0
     assert "sweep: 12 rows (8 new) in s.parquet: optimal 12;" in capsys.readouterr().out
-    assert_same_rows(read_table(tmp_path / "s.parquet"), sweep(SMALL, workers=0, progress=False))
+    assert_same_rows(read_table(tmp_path / "s.parquet"), small_whole)
     assert cli.main(["sweep", "s.json", "--workers", "0", "--quiet"]) == 0
     assert capsys.readouterr().out == ""
     for argv, msg in ((["sweep", "s.json", "--workers", "x"], "--workers"),
