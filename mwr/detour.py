@@ -62,13 +62,10 @@ class DetourBound:
         The same numbers, bit for bit, as :meth:`_lengths_all` (every obstacle against every
         segment), with two exact shortcuts. (1) A :class:`_CircleGrid` lists for each
         segment the obstacles whose bounding circles it can meet; no other obstacle passes
-        the per-obstacle test. (2) For a polygon Q_j inside the disc D_j = disc(c_j, ρ_j),
-        with both ends outside D_j, a curve avoiding int D_j avoids int Q_j, so the detour
-        around Q_j is at most the closed-form detour around D_j (tangents and an arc, or
-        |ab| when the segment misses D_j); each segment first gets its largest such bound
-        and every disc computed, then a polygon is computed only when its bound, padded by
-        1e-9 relatively and by 1e-9·max |coordinate|, is not below the maximum so far (a
-        polygon skipped this way cannot raise it).
+        the per-obstacle test. (2) Each polygon's detour has an upper bound, the detour around
+        a disc D_j ⊃ Q_j (:meth:`_outer_bounds`); each segment first gets its polygon
+        of largest bound and every disc computed, then a polygon is computed only when its
+        bound is above the maximum so far (a polygon skipped this way cannot raise it).
         """
         a, b, d, L, out, ok = self._prepare(a, b)
         grid = self._grid()
@@ -83,18 +80,33 @@ class DetourBound:
         aa, bb, dd, LL = a[rows], b[rows], d[rows], L[rows]
         t = np.clip(np.sum((c - aa) * dd, axis=1) / (LL * LL), 0.0, 1.0)
         near = np.hypot(*(aa + t[:, None] * dd - c).T) < rho          # a superset of _apply's test
-        rows, cols, c, rho, aa, bb, LL = (x[near] for x in (rows, cols, c, rho, aa, bb, LL))
-        bound = np.full(len(rows), np.inf)
-        poly = (cols >= len(self.discs)) & (np.hypot(*(aa - c).T) > rho) & (np.hypot(*(bb - c).T) > rho)
-        bound[poly] = np.maximum(LL[poly], _around_disc(c[poly], rho[poly], aa[poly], bb[poly])) * (1.0 + 1e-9) + tol
+        rows, cols = rows[near], cols[near]
+        bound = self._outer_bounds(a, b, L, rows, cols, tol)
         order = np.lexsort((-bound, rows))
         first = np.zeros(len(rows), dtype=bool)
         first[order[np.r_[True, rows[order][1:] != rows[order][:-1]]]] = True
         now = first | ~np.isfinite(bound)
         self._apply_pairs(a, b, d, L, rows[now], cols[now], out)
-        later = ~now & ~(bound < out[rows])
+        later = ~now & ~(bound <= out[rows])
         self._apply_pairs(a, b, d, L, rows[later], cols[later], out)
         return out
+
+    def _outer_bounds(self, a, b, L, rows, cols, tol: float) -> np.ndarray:
+        """Upper bounds of the detour of each (segment, obstacle) pair: inf for discs, else around D_j ⊃ Q_j.
+
+        Q_j lies in the disc D_j = disc(c_j, ρ_j) (ρ_j its vertices' largest distance from
+        c_j, padded here by 1e-9 relatively and by tol); where both ends lie outside D_j a
+        curve avoiding int D_j avoids int Q_j, so the detour around Q_j is at most the
+        closed-form one around D_j (tangents and an arc, or |ab| when the segment misses
+        D_j), returned padded by 1e-9 relatively and by tol; inf where an end is inside D_j.
+        """
+        grid = self._grid()
+        c, rho = grid.centres[cols], grid.radii[cols] * (1.0 + 1e-9) + tol
+        aa, bb, LL = a[rows], b[rows], L[rows]
+        bound = np.full(len(rows), np.inf)
+        poly = (cols >= len(self.discs)) & (np.hypot(*(aa - c).T) > rho) & (np.hypot(*(bb - c).T) > rho)
+        bound[poly] = np.maximum(LL[poly], _around_disc(c[poly], rho[poly], aa[poly], bb[poly])) * (1.0 + 1e-9) + tol
+        return bound
 
     def _apply_pairs(self, a, b, d, L, rows, cols, out) -> None:
         """:meth:`_apply` for (segment, obstacle) pairs, one call per obstacle (rows unique per obstacle)."""
