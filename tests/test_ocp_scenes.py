@@ -39,7 +39,9 @@ def _scenes():
     return out
 
 
-FAST_UNIFORM = ["single_disc", "two_discs"]
+# The default run checks the uniform grid's convergence on single_disc; two_discs (the same check on a second
+# scene) runs under ``pytest -m slow``, with every shipped scene at N = 400, 800 (test_uniform_grid_converges_all_scenes).
+FAST_UNIFORM = ["single_disc", pytest.param("two_discs", marks=pytest.mark.slow)]
 
 
 def _not_cheaper(scene, plan, res, label):
@@ -111,7 +113,8 @@ def test_uniform_grid_gap_shrinks_with_a_tight_horizon_more_scenes(name):
         assert abs(gaps[b]) <= max(0.5 * abs(gaps[a]), NOISE_FLOOR), gaps
 
 
-@pytest.mark.parametrize("name", ["single_disc", "fig4_equal_angle"])
+# fig4_equal_angle (a rotation in place at a contact) by default; single_disc under ``pytest -m slow``.
+@pytest.mark.parametrize("name", [pytest.param("single_disc", marks=pytest.mark.slow), "fig4_equal_angle"])
 def test_grid_solution_is_a_real_path(name):
     """The exact flow of the grid control (no RK4) ends at the goal and stays clear up to the sagitta
     between constrained points: the grid cost is the cost of a (nearly) feasible path, which is what makes
