@@ -212,12 +212,30 @@ def _pair_of(c) -> tuple[int, int]:
     return (j, k) if j < k else (k, j)
 
 
+_PAIR_CHUNK = 1000
+"""Pairs whose edges are built and checked together (bounds the memory of the batched collision check)."""
+
+
+def _line_minimum(starts, kinds, amounts, scene: Scene):
+    """Exact minimum clearance of straight rows and the fraction where it is attained."""
+    if not len(starts) or not scene.obstacles:
+        return np.full(len(starts), np.inf), np.zeros(len(starts))
+    res = batch_clearance(starts, kinds, amounts, scene.robot.b, scene.obstacles, scene.robot.r, contact=False,
+                          exact_min=True)
+    return res.min_clearance, res.fraction
+
+
 def _build_pairs(scene: Scene, pairs, timings: dict) -> _PairStore:
-    """Compute, check and store the edges of the pairs not yet in the scene's :class:`_PairStore`."""
+    """Compute, check and store the edges of the pairs not yet in the scene's :class:`_PairStore`
+    (:data:`_PAIR_CHUNK` pairs at a time)."""
     store = _pair_store(scene)
     todo = [p for p in pairs if p not in store.kept]
-    if not todo:
-        return store
+    for a in range(0, len(todo), _PAIR_CHUNK):
+        _build_chunk(scene, store, todo[a:a + _PAIR_CHUNK], timings)
+    return store
+
+
+def _build_chunk(scene: Scene, store: _PairStore, todo: list, timings: dict) -> None:
     t0 = time.perf_counter()
     b = scene.robot.b
     grown = {i: scene.grown(i) for p in todo for i in p}
@@ -227,7 +245,8 @@ def _build_pairs(scene: Scene, pairs, timings: dict) -> _PairStore:
         e3 += equal_angle_edges(j, grown[j], k, grown[k], b)
     t1 = time.perf_counter()
     # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
-    free1, free3, chosen = scene_free(e1, e3, e2_groups, lambda *rows: _segments_free(*rows, scene))
+    free1, free3, chosen = scene_free(e1, e3, e2_groups, lambda *rows: _segments_free(*rows, scene),
+                                      locate=lambda *rows: _line_minimum(*rows, scene))
     kept = {p: [] for p in todo}
     tried = {p: [0, 0, 0, 0, 0, 0] for p in todo}
     for col, (cands, free) in enumerate(((e1, free1), (e3, free3))):
@@ -248,7 +267,6 @@ def _build_pairs(scene: Scene, pairs, timings: dict) -> _PairStore:
         store.tried[p] = tuple(tried[p])
     timings["tangents"] = timings.get("tangents", 0.0) + t1 - t0
     timings["collision"] = timings.get("collision", 0.0) + time.perf_counter() - t1
-    return store
 
 
 def build_graph(scene: Scene) -> SceneGraph:

@@ -412,21 +412,45 @@ def candidate_rows(candidates) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
             np.array(amounts, dtype=float), np.array(owner, dtype=int))
 
 
-def scene_free(e1, e3, groups, check) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def scene_free(e1, e3, groups, check, locate=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Free masks of the E1 and E3 candidates and the first free placement of each E2 group (−1: none).
 
     ``check(starts, kinds, amounts)`` returns the free mask of collision rows; all rows go
     into one call (a batched check has a fixed cost per call). A candidate is free when all
     its primitive segments are; a group's placements are tried in order.
+
+    ``locate(starts, kinds, amounts)``, if given, returns the exact minimum clearance of
+    straight rows and the fraction where it is attained; each group's whole line
+    p_a → p_b (length |p_b − p_a| = free + 2b) is located first. A placement's straights
+    cover [0, d1] and [d1 + 2b, |p_b − p_a|] of that line (the arch advances 2b along it,
+    see :func:`reversal_rows`), so where the line's deepest point x* (clearance below
+    −2·10⁻⁹, beyond any rounding of the rows) lies outside the arch window (d1, d1 + 2b),
+    the placement collides at x* and is not checked; the others are, as without ``locate``.
     """
     s1, k1, a1, o1 = candidate_rows(e1)
     s3, k3, a3, o3 = candidate_rows(e3)
     counts = [g.count for g in groups]
-    gi = np.repeat(np.arange(len(groups)), counts)
-    pi = np.concatenate([np.arange(c) for c in counts]) if groups else np.zeros(0, dtype=int)
-    s2, k2, a2, o2 = reversal_rows(groups, gi, pi)
+    gi = np.repeat(np.arange(len(groups)), counts).astype(int)
+    pi = np.concatenate([np.arange(c) for c in counts]).astype(int) if groups else np.zeros(0, dtype=int)
+    skip = np.zeros(len(gi), dtype=bool)
+    if locate is not None and groups:
+        length = np.array([g.free + 2.0 * g.b for g in groups])
+        line = np.array([g.start for g in groups], dtype=float).reshape(-1, 3)
+        low, frac = locate(line, np.full(len(groups), "S"), length)
+        x_star = (np.asarray(frac, dtype=float) * length)[gi]
+        deep = (np.asarray(low, dtype=float) < -2e-9)[gi]
+        fr = np.array([g.fractions for g in groups], dtype=float).reshape(len(groups), -1)
+        d1 = fr[gi, pi % fr.shape[1]] * np.array([g.free for g in groups])[gi]
+        two_b = 2.0 * np.array([g.b for g in groups])[gi]
+        margin = 1e-9 * (1.0 + length[gi])
+        skip = deep & ((x_star < d1 - margin) | (x_star > d1 + two_b + margin))
+    s2, k2, a2, o2 = reversal_rows(groups, gi[~skip], pi[~skip])
+    keep_at = np.flatnonzero(~skip)
+    if len(o2):                                         # owners back to placement numbers of gi/pi
+        o2 = np.where(o2 >= 0, keep_at[np.maximum(o2, 0)], -1)
     n1, n3 = len(s1), len(s3)
     free1, free3, free2 = (np.ones(m, dtype=bool) for m in (len(e1), len(e3), len(gi)))
+    free2[skip] = False
     if n1 + n3 + len(s2):
         ok = np.asarray(check(np.concatenate([s1, s3, s2]), np.concatenate([k1, k3, k2]),
                               np.concatenate([a1, a3, a2])), dtype=bool)
