@@ -475,14 +475,18 @@ def _grown_ring(ring_and_sag, R, dnu=1e-4):
     P = P[turn > 1e-9]                        # drop vertices inside straight runs (rounding noise; turns elsewhere ~1e-5)
     E = np.roll(P, -1, axis=0) - P
     nu = np.unwrap(np.arctan2(-E[:, 0], E[:, 1]))          # outward normal of edge k (CCW ring)
-    pts = []
-    for k in range(len(P)):
-        a0 = nu[k - 1] - (2 * math.pi if k == 0 else 0.0)
-        a0 = min(a0, nu[k])
-        steps = max(1, int(math.ceil((nu[k] - a0) / dnu)))
-        ang = np.linspace(a0, nu[k], steps + 1)
-        pts.append(P[k] + R * np.stack([np.cos(ang), np.sin(ang)], axis=1))
-    return np.concatenate(pts), sag + R * (1 - math.cos(dnu / 2))
+    # vertex k is rounded by the arc from the normal of edge k − 1 to that of edge k, in equal steps ≤ dnu (one
+    # vectorised np.linspace per vertex, the same floating-point values: angle j·step + a0, the last one nu[k])
+    prev = np.roll(nu, 1)
+    prev[0] -= 2 * math.pi
+    a0 = np.minimum(prev, nu)
+    steps = np.maximum(1, np.ceil((nu - a0) / dnu)).astype(np.int64)
+    k = np.repeat(np.arange(len(P)), steps + 1)
+    first = np.cumsum(steps + 1) - (steps + 1)
+    j = np.arange(len(k)) - first[k]
+    ang = j * ((nu - a0) / steps)[k] + a0[k]
+    ang[first + steps] = nu
+    return P[k] + R * np.stack([np.cos(ang), np.sin(ang)], axis=1), sag + R * (1 - math.cos(dnu / 2))
 
 
 def _summand_face(shapes, theta):
