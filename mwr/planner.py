@@ -173,8 +173,12 @@ def _segments_free(starts: np.ndarray, kinds, amounts: np.ndarray, scene: Scene)
     """Whether each primitive segment is free (the exact check, deciding only; ``exact_min=False``)."""
     if not len(starts) or not scene.obstacles:
         return np.ones(len(starts), dtype=bool)
+    return _segments_check(starts, kinds, amounts, scene).free
+
+
+def _segments_check(starts: np.ndarray, kinds, amounts: np.ndarray, scene: Scene):
     return batch_clearance(starts, kinds, amounts, scene.robot.b, scene.obstacles, scene.robot.r, contact=False,
-                           exact_min=False).free
+                           exact_min=False)
 
 
 _CACHE: dict = {}
@@ -216,13 +220,22 @@ _PAIR_CHUNK = 1000
 """Pairs whose edges are built and checked together (bounds the memory of the batched collision check)."""
 
 
-def _line_minimum(starts, kinds, amounts, scene: Scene):
-    """Exact minimum clearance of straight rows and the fraction where it is attained."""
-    if not len(starts) or not scene.obstacles:
-        return np.full(len(starts), np.inf), np.zeros(len(starts))
-    res = batch_clearance(starts, kinds, amounts, scene.robot.b, scene.obstacles, scene.robot.r, contact=False,
-                          exact_min=True)
-    return res.min_clearance, res.fraction
+def _line_witness(starts, kinds, amounts, scene: Scene):
+    """For straight rows: the exact clearance at a point of each (a witness of collision where it is
+    below −tol) and its fraction along the row (+inf where the row is free).
+
+    The point is where the deciding check (``exact_min=False``) found the row's clearance
+    lowest; its clearance is evaluated again exactly at that point (``Scene.clearance``),
+    so a witness never rests on the check's bounds.
+    """
+    n = len(starts)
+    if not n or not scene.obstacles:
+        return np.full(n, np.inf), np.zeros(n)
+    res = _segments_check(starts, kinds, amounts, scene)
+    th = starts[:, 2]
+    f = np.asarray(res.fraction, dtype=float)
+    pts = starts[:, :2] + (f * amounts)[:, None] * np.column_stack([np.cos(th), np.sin(th)])
+    return np.where(res.free, np.inf, np.asarray(scene.clearance(pts), dtype=float)), f
 
 
 def _build_pairs(scene: Scene, pairs, timings: dict) -> _PairStore:
@@ -246,7 +259,7 @@ def _build_chunk(scene: Scene, store: _PairStore, todo: list, timings: dict) -> 
     t1 = time.perf_counter()
     # E1, E3 and every E2 placement (rows from closed-form junctions) in one check; E2 keeps its first free placement
     free1, free3, chosen = scene_free(e1, e3, e2_groups, lambda *rows: _segments_free(*rows, scene),
-                                      locate=lambda *rows: _line_minimum(*rows, scene))
+                                      locate=lambda *rows: _line_witness(*rows, scene))
     kept = {p: [] for p in todo}
     tried = {p: [0, 0, 0, 0, 0, 0] for p in todo}
     for col, (cands, free) in enumerate(((e1, free1), (e3, free3))):

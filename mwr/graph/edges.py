@@ -419,13 +419,14 @@ def scene_free(e1, e3, groups, check, locate=None) -> tuple[np.ndarray, np.ndarr
     into one call (a batched check has a fixed cost per call). A candidate is free when all
     its primitive segments are; a group's placements are tried in order.
 
-    ``locate(starts, kinds, amounts)``, if given, returns the exact minimum clearance of
-    straight rows and the fraction where it is attained; each group's whole line
-    p_a → p_b (length |p_b − p_a| = free + 2b) is located first. A placement's straights
-    cover [0, d1] and [d1 + 2b, |p_b − p_a|] of that line (the arch advances 2b along it,
-    see :func:`reversal_rows`), so where the line's deepest point x* (clearance below
-    −2·10⁻⁹, beyond any rounding of the rows) lies outside the arch window (d1, d1 + 2b),
-    the placement collides at x* and is not checked; the others are, as without ``locate``.
+    ``locate(starts, kinds, amounts)``, if given, returns for straight rows the exact
+    clearance at one point of each and that point's fraction along it; each group's whole
+    line p_a → p_b (length |p_b − p_a| = free + 2b) is located first. A placement's
+    straights cover [0, d1] and [d1 + 2b, |p_b − p_a|] of that line (the arch advances 2b
+    along it, see :func:`reversal_rows`), so where the line's point x* is in collision
+    (clearance below −2·10⁻⁹, beyond any rounding of the rows) and lies outside the arch
+    window (d1, d1 + 2b), the placement collides at x* and is not checked; the others are,
+    as without ``locate``.
     """
     s1, k1, a1, o1 = candidate_rows(e1)
     s3, k3, a3, o3 = candidate_rows(e3)
