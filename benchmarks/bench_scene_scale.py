@@ -8,13 +8,16 @@ side by side and their ratio old/new, all measured in this one process:
   since it grows like n² validations);
 * ``scene``: building and validating the Scene with start and goal (old: the start/goal
   check scanning every obstacle);
-* ``clear``: ``Scene.clearance`` of ``--points`` points uniform in the scene's bounds (old:
-  every obstacle's signed distance at every point);
-* ``detour``: ``DetourBound`` construction (new only), then ``lengths`` of ``--points``
+* ``clear``: ``Scene.clearance`` of ``--points`` points uniform in the scene's bounds, on a
+  fresh Scene so that building the index is included (old: every obstacle's signed
+  distance at every point);
+* ``detour``: ``DetourBound`` construction (new only, timed once: it builds the grown
+  boundaries, which the scene then caches), then ``lengths`` of ``--points``
   pairs, as a fan from the start to uniform points (the chain search's tube) and as
   local pieces a → a + N(0, 3²) (old: every obstacle against every segment).
 
-Each new result is checked equal, bit for bit, to the old one. The machine may be shared:
+Steps under 0.5 s are timed as the best of 3. Each new result is checked equal, bit for
+bit, to the old one. The machine may be shared:
 absolute times are inflated by the load, the ratios (same process, back to back) less so.
 Run: ``python benchmarks/bench_scene_scale.py [--sizes 10 100 300 1000] [--points 100000]
 [--old-gen-max 300] [--seed 1]``.
@@ -63,10 +66,16 @@ def _old_random_scene(seed: int, n: int, *, b=0.5, r=0.6, density=0.08, margin=0
                  name=f"random_{seed}_{n}", description=f"random_scene({seed}, {n})")
 
 
-def _timed(fn, *args):
+def _timed(fn, *args, repeat: bool = True):
+    """(result, seconds); steps faster than 0.5 s are repeated and the best of 3 kept (warm caches, less noise)."""
     t = time.perf_counter()
     out = fn(*args)
-    return out, time.perf_counter() - t
+    best = time.perf_counter() - t
+    for _ in range(2 if repeat and best < 0.5 else 0):
+        t = time.perf_counter()
+        fn(*args)
+        best = min(best, time.perf_counter() - t)
+    return out, best
 
 
 def _old_scene(scene):
@@ -98,12 +107,11 @@ def _row(n: int, seed: int, points: int, old_gen_max: int) -> dict:
     rng = np.random.default_rng(seed)
     x0, y0, x1, y1 = scene.bounds
     p = rng.uniform([x0, y0], [x1, y1], (points, 2))
-    fresh = Scene(scene.robot, scene.obstacles, bounds=scene.bounds)           # the index built inside the timing
-    got, out["clear_new"] = _timed(fresh.clearance, p)
+    got, out["clear_new"] = _timed(lambda: Scene(scene.robot, scene.obstacles, bounds=scene.bounds).clearance(p))
     ref, out["clear_old"] = _timed(lambda: _all_obstacles_min_sd(scene.obstacles, p) - scene.robot.r)
     assert np.array_equal(got, ref)
 
-    db, out["detour_build"] = _timed(DetourBound, scene)
+    db, out["detour_build"] = _timed(DetourBound, scene, repeat=False)      # once: the grown boundaries get cached
     a = np.broadcast_to(np.asarray(scene.start[:2]), (points, 2))
     b = rng.uniform([x0, y0], [x1, y1], (points, 2))
     local = rng.uniform([x0, y0], [x1, y1], (points, 2))

@@ -7,6 +7,11 @@ pairwise disjoint, docs/theory.md, "Model and cost"); start and goal are drawn n
 side of the square (so that the obstacles are in the way) with clearance ≥ ``margin``
 from every grown obstacle and uniform headings. The result is a validated :class:`mwr.Scene`; the same seed
 gives the same scene.
+
+A draw is checked only against the obstacles near it (:class:`_Placed`), with the steps of
+scene validation, so each draw is accepted exactly when ``Scene(robot, placed + (draw,))``
+would validate; the scenes are those of the first version, which built that Scene for
+every draw (O(n²) work; tests/test_scene_index.py compares the two).
 """
 
 from __future__ import annotations
@@ -17,9 +22,9 @@ import numpy as np
 
 from ..errors import InvalidParameterError, InvalidSceneError
 from ..geometry import Capsule, ConvexHull, Disc, Ellipse, Polygon, RoundedBox
-from ..robot import Robot
 from ..geometry import distance as _distance
 from ..geometry.distance import shape_distance
+from ..robot import Robot
 from ..scene import Scene, _box, _magnitude_problems, _ObstacleIndex
 
 __all__ = ["KINDS", "random_scene"]
