@@ -25,9 +25,11 @@ def test_notebooks_are_there_and_stored_without_outputs():
             f"{p.name} is stored with outputs"
 
 
-# 03_cross_validation (13 s: ocp.crosscheck on three scenes, the code path of tests/test_ocp_crosscheck.py and of
-# `mwr plan --check-ocp` in tests/test_cli.py) executes under ``pytest -m slow``; the others by default.
-SLOW_NOTEBOOKS = {"03_cross_validation"}
+# Two notebooks execute under ``pytest -m slow`` only, each the second run of code the default suite runs:
+# 03_cross_validation (13 s: ocp.crosscheck on three scenes, as tests/test_ocp_crosscheck.py and
+# `mwr plan --check-ocp` in tests/test_cli.py) and 04_new_shapes (9 s: a SupportShape scene planned and not above
+# the reference, with Lemma 3 at its jump points, as the README's new-shape example in tests/test_docs.py).
+SLOW_NOTEBOOKS = {"03_cross_validation", "04_new_shapes"}
 
 
 @pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=pytest.mark.slow if p.stem in SLOW_NOTEBOOKS else ())
