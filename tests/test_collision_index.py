@@ -105,6 +105,14 @@ def random_segments(rng, obstacles, side: float, n: int):
     return np.column_stack([start, heading]), kinds, amount, b
 
 
+@pytest.fixture(autouse=True, scope="module")
+def index_from_two_obstacles():
+    """The broad phase from two obstacles on (by default it starts where it pays, at a few tens)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(solve, "INDEX_MIN_OBSTACLES", 2)
+        yield
+
+
 def all_obstacles(monkeypatch):
     monkeypatch.setattr(solve, "INDEX_MIN_OBSTACLES", 1 << 60)
 

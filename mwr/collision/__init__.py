@@ -346,10 +346,20 @@ def batch_clearance(starts, kinds, amounts, b, obstacles, r: float, *, tol: floa
         shapes drops a segment's intervals once their lower bound is ≥ −``tol`` (they
         cannot make it collide) or once a point below −``tol`` is found (it collides);
         ``min_clearance`` is then an upper bound of the minimum, ≥ −``tol`` exactly
-        when the segment is free. The planner's collision checks use this.
+        when the segment is free, and only obstacles that can come within r − tol of
+        a segment are checked for it. The planner's collision checks use this.
     timings : dict, optional
         If given, seconds spent are added to it per obstacle kind (``"disc"``,
-        ``"polygon"``, ``"ellipse"``, ...) and under ``"setup"``.
+        ``"polygon"``, ``"ellipse"``, ...), under ``"setup"`` and under ``"index"``
+        (the broad phase).
+
+    Notes
+    -----
+    From a few tens of obstacles on, each segment is checked exactly only against the
+    obstacles that a k-d tree over their bounding circles cannot rule out
+    (:mod:`mwr.collision.index`, :mod:`mwr.collision.solve`); the results are those of
+    checking every obstacle: the same minimum, place, obstacle and first contact (bit
+    for bit) and the same ``free``.
 
     Returns
     -------

@@ -17,8 +17,9 @@ obstacles and cached; :meth:`_ObstacleIndex.pairs` returns, for a threshold T_t 
 trace, every (trace, obstacle) pair with |m_t − c_i| ≤ T_t + R_t + outer_i + margin (a
 ball query of radius T_t + R_t + max outer + margin, then filtered by each obstacle's
 outer radius). The thresholds (see :mod:`~mwr.collision.solve`): the decision distance
-r − tol when only ``free`` is wanted; for the exact minimum an upper bound of it,
-min over the k nearest centres of |m − c| + R − inner; for first contacts r. The margin,
+r − tol when only ``free`` is wanted; for the exact minimum a distance T that the
+obstacles found within it show to be above the minimum (iterative deepening); for first
+contacts r. The margin,
 1e-9 × (the coordinates' scale), covers the rounding of every bound by orders of
 magnitude, so a pair left out is left out by far.
 """
@@ -69,7 +70,6 @@ _PREPARED_MAX = 1 << 16
 _INDEXES: dict = {}
 _INDEXES_MAX = 64
 _KIND_ORDER = {"disc": 0, "poly": 1, "smooth": 2}
-_KNN = 4                    # nearest centres for the upper bound of the exact minimum
 
 
 def _remember(cache: dict, limit: int, key, value) -> None:
@@ -122,14 +122,6 @@ class _ObstacleIndex:
     def margin(self, m: np.ndarray, R: np.ndarray) -> np.ndarray:
         """Slack added to every threshold: 1e-9 × the scale of the coordinates involved."""
         return 1e-9 * (self.scale + np.abs(m).max(axis=1, initial=0.0) + R)
-
-    def upper_bound(self, m: np.ndarray, R: np.ndarray) -> np.ndarray:
-        """An upper bound of the minimum of sd along each trace over all obstacles: min over the k nearest
-        centres c of |m − c| + R − inner (sd at the trace point nearest to c is at most dist − inner)."""
-        k = min(_KNN, len(self.obstacles))
-        d, j = self.tree.query(m, k=k)
-        d, j = d.reshape(len(m), k), j.reshape(len(m), k)
-        return np.min(d + R[:, None] - self.inner[j], axis=1)
 
     def nearest(self, m: np.ndarray) -> np.ndarray:
         """The obstacle whose centre is nearest to each point."""

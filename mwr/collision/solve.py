@@ -16,14 +16,14 @@ whether the minimum is below ``decide``: rows whose cap is already below it coll
 First contacts are searched only on rows whose minimum is ≤ r, against obstacles with
 dist − outer ≤ r.
 
-Broad phase (from ``INDEX_MIN_OBSTACLES`` obstacles on): each obstacle is checked only
+Broad phase (from ``INDEX_MIN_OBSTACLES`` = 24 obstacles on): each obstacle is checked only
 on the traces that :meth:`~mwr.collision.index._ObstacleIndex.pairs` gives it, never as
 an n × N array, and every pair left out is one that the all-obstacles loop would not
 change anything with:
 
-* exact minimum — pairs within UB_t (an upper bound of the minimum from the nearest
-  centres) + margin. Those include every obstacle that defines cap_t (its
-  dist − inner ≤ UB_t), so cap_t is the same number; pairs then kept have
+* exact minimum — pairs within a threshold T_t ≥ cap_t (found by iterative deepening,
+  :func:`_pairs_for_minimum`). Those include every obstacle that defines cap_t (its
+  dist − inner = cap_t ≤ T_t), so cap_t is the same number; pairs then kept have
   dist − outer ≤ cap_t + margin. A polygon or smooth obstacle left out has
   dist − outer > cap_t and is skipped by the loop too; a disc left out has the value
   dist − radius > cap_t + margin, above the reported minimum, which the loop would not
@@ -31,11 +31,12 @@ change anything with:
   polygon obstacle attains at most cap_t up to rounding) are recomputed against all
   obstacles. So minimum, place and obstacle are those of the all-obstacles loop, bit
   for bit.
-* decision — pairs with dist − outer ≤ r − tol + margin, and each trace's nearest
-  obstacle by centre (so that every row reports an attained value): an obstacle left out
-  stays farther than r − tol + margin along the whole trace and cannot make it collide.
-  ``free`` is that of the all-obstacles loop; ``min_clearance`` is an attained value
-  (an upper bound of the minimum) over the obstacles checked.
+* decision — pairs with dist − outer ≤ r − tol + margin: an obstacle left out stays
+  farther than r − tol + margin along the whole trace and cannot make it collide. A
+  trace with no such obstacle (free) is checked against the obstacle of nearest centre
+  instead, so that its ``min_clearance`` is finite. ``free`` is that of the
+  all-obstacles loop; ``min_clearance`` is, as there, an upper bound of the minimum
+  (below −tol exactly when the segment collides), now over the obstacles checked.
 * first contact — pairs with dist − outer ≤ r, the very condition of the loop.
 """
 
@@ -50,9 +51,10 @@ from .closed_form import _disc_contact
 from .index import obstacle_index
 from .traces import _ARC, _LINE, _POINT, Traces, _trace_to_point, _trace_to_points, bounding_circles
 
-INDEX_MIN_OBSTACLES = 2
-"""From this many obstacles on the broad phase picks each trace's obstacles (set it above any count to run the
-all-obstacles loop, the reference the broad phase is tested against)."""
+INDEX_MIN_OBSTACLES = 24
+"""From this many obstacles on the broad phase picks each trace's obstacles. Below, checking every trace against
+every obstacle is as fast (measured: the deciding check of 20 000 segments breaks even at about 30 obstacles).
+Set it above any count to run the all-obstacles loop, the reference the broad phase is tested against."""
 
 
 def _solve(tr: Traces, obstacles: list, r: float, want_contact: bool, timings: dict | None, decide=None,
@@ -89,11 +91,11 @@ def _solve(tr: Traces, obstacles: list, r: float, want_contact: bool, timings: d
         slack = ix.margin(m, R)
         lines = (tr.kind == _LINE, tr.p0, tr.d)
         if decide is None:
-            rows, obs = ix.pairs(m, R, ix.upper_bound(m, R), lines=lines)
+            rows, obs, dist, frac = _pairs_for_minimum(tr, ix, m, R, lines, cap)
         else:
             rows, obs = ix.pairs(m, R, np.full(n, float(decide)), lines=lines)
-        dist, frac = _trace_to_points(tr, rows, ix.centers[obs])
-        np.minimum.at(cap, rows, dist - ix.inner[obs])
+            dist, frac = _trace_to_points(tr, rows, ix.centers[obs])
+            np.minimum.at(cap, rows, dist - ix.inner[obs])
         gap = dist - ix.outer[obs]
         if decide is None:
             keep = gap <= cap[rows] + slack[rows]
@@ -102,7 +104,7 @@ def _solve(tr: Traces, obstacles: list, r: float, want_contact: bool, timings: d
         rows, obs, dist, frac = rows[keep], obs[keep], dist[keep], frac[keep]
         if decide is not None:
             # rows that no obstacle can bring below the threshold are free; they are checked against the
-            # obstacle of nearest centre, so that every row reports an attained value
+            # obstacle of nearest centre, so that their min_clearance is finite
             lone = np.nonzero(np.bincount(rows, minlength=n) == 0)[0]
             if lone.size:
                 near = ix.nearest(m[lone])
@@ -160,6 +162,33 @@ def _solve(tr: Traces, obstacles: list, r: float, want_contact: bool, timings: d
     cont_i[~cand] = -1
     fc = np.where(np.isfinite(fcont), fcont, np.nan)
     return best, bf, bi, fc, cont_i
+
+
+def _pairs_for_minimum(tr: Traces, ix, m, R, lines, cap):
+    """(rows, obstacles, dist, frac) of every pair that can hold a trace's minimum; ``cap`` filled in place.
+
+    Iterative deepening of the threshold T (from the largest outer radius, ×4 a round):
+    the pairs within T of a trace give cap_T = min (dist − inner) over them; every pair
+    left out has dist − outer > T, so dist − inner > T, and when cap_T ≤ T it is the cap
+    over all obstacles and the pairs returned hold every pair with dist − outer ≤ cap_T.
+    Traces with cap_T > T (no obstacle near) go to the next round with 4T.
+    """
+    n = len(m)
+    todo = np.arange(n)
+    T = np.full(n, max(ix.max_outer, 1e-6 * ix.scale))
+    out = []
+    while todo.size:
+        is_line, p0, d = lines
+        rows, obs = ix.pairs(m[todo], R[todo], T[todo], rows=todo, lines=(is_line[todo], p0[todo], d[todo]))
+        dist, frac = _trace_to_points(tr, rows, ix.centers[obs])
+        np.minimum.at(cap, rows, dist - ix.inner[obs])
+        open_ = cap > T                                  # meaningful on todo only
+        done = ~open_[rows]
+        out.append((rows[done], obs[done], dist[done], frac[done]))
+        todo = todo[open_[todo]]
+        cap[todo] = np.inf
+        T[todo] *= 4.0
+    return tuple(np.concatenate(x) for x in zip(*out))
 
 
 def _minimum(tr: Traces, ix, groups, cap, best, bf, bi, decide, clock) -> None:
