@@ -21,7 +21,11 @@ max_i (n_i·p − c_i) there, and its minimum over the trace is found exactly: f
 segment as a one-variable linear programme (its optimum is the crossing of a pair of
 edge lines with slopes of opposite signs, so it is the best of those pairs); for an arc
 among the arc's ends, the minima of the individual sinusoids b·cos(α − ν_i) + k_i and
-their pairwise crossings. A negative minimum clearance is therefore exactly −(largest
+their pairwise crossings. Those candidates are quadratic (straights) and cubic (arcs) in
+the edge count, so polygons of more than 16 edges use a bisection on the convex
+piecewise-linear function along a straight (exact up to rounding) and a certified branch
+and bound along an arc (to 1e-13, like the smooth shapes), linear in the edge count per
+step (:func:`_min_inside_line`, :func:`_min_inside_arc_bb`). A negative minimum clearance is therefore exactly −(largest
 penetration of the robot disc), where the penetration at a point is r − sd(c, O): r
 minus the distance when the centre is outside O, r plus the depth when it is inside.
 First contact: the first intersection of the trace with the grown polygon's boundary,
@@ -148,7 +152,9 @@ class _Poly:
         hi = np.minimum(1.0, np.min(np.where(a > 0, ratio, np.inf), axis=1))
         out = np.any((a == 0) & (k > 0), axis=1)
         inter = (lo <= hi) & ~out
-        if np.any(inter):
+        if np.any(inter) and self.n > _PAIRWISE_MAX:
+            val[inter], frac[inter] = _min_inside_line(a[inter], k[inter], lo[inter], hi[inter])
+        elif np.any(inter):
             ai, ki = a[inter], k[inter]
             A_i, A_j = ai[:, :, None], ai[:, None, :]
             K_i, K_j = ki[:, :, None], ki[:, None, :]
@@ -213,7 +219,13 @@ class _Poly:
         return val, frac
 
     def _min_inside_arc(self, c, b, a0, da, k):
-        """min over the arc of max_i (k_i + b cos(α − ν_i)): candidates ends, single minima, pairwise crossings."""
+        """min over the arc of max_i (k_i + b cos(α − ν_i)): candidates ends, single minima, pairwise crossings.
+
+        O(n³) per arc for n edges: polygons of more than ``_PAIRWISE_MAX`` edges use the
+        branch and bound :func:`_min_inside_arc_bb` instead.
+        """
+        if self.n > _PAIRWISE_MAX:
+            return _min_inside_arc_bb(self.nu, c, b, a0, da, k)
         m = len(c)
         nu = self.nu
         i, j = self.pi, self.pj
@@ -375,3 +387,135 @@ def _core(shape: ConvexShape):
         corners = shape._from_frame(np.array([(ex, -ey), (ex, ey), (-ex, ey), (-ex, -ey)]))    # CCW
         return "poly", _Poly(corners), float(shape.radius)
     return "smooth", None, 0.0
+
+
+# --- many-edge polygons: the same minima without the pairwise candidates ---------------------------
+_PAIRWISE_MAX = 16
+"""Polygons with more edges than this find the minimum inside them by :func:`_min_inside_line` and
+:func:`_min_inside_arc_bb` (linear in the edge count per step) instead of pairwise candidates (quadratic and
+cubic in it)."""
+_ROWS = 32                    # traces per block of the many-edge searches (bounds their memory)
+
+
+def _min_inside_line(a: np.ndarray, k: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """(value, fraction): min over f ∈ [lo, hi] of F(f) = max_i (a_i f + k_i), per row.
+
+    F is convex and piecewise linear, so bisection on the sign of the slope of the line
+    active at the midpoint brackets its minimiser; after 64 halvings the bracket is below
+    the spacing of doubles, and the answer is the least of F at the bracket's ends and at
+    the crossing of the lines active there (the kink, when the bracket holds one). The
+    value is F at the returned fraction (attained), exact up to rounding.
+    """
+    val = np.empty(len(a))
+    frac = np.empty(len(a))
+    for r0 in range(0, len(a), _ROWS):
+        sl = slice(r0, r0 + _ROWS)
+        A, K = a[sl], k[sl]
+        L, H = lo[sl].copy(), hi[sl].copy()
+        rows = np.arange(len(A))
+        for _ in range(64):
+            mid = 0.5 * (L + H)
+            act = np.argmax(A * mid[:, None] + K, axis=1)
+            slope = A[rows, act]
+            H = np.where(slope > 0.0, mid, H)
+            L = np.where(slope < 0.0, mid, L)
+            flat = slope == 0.0
+            L, H = np.where(flat, mid, L), np.where(flat, mid, H)
+        ia = np.argmax(A * L[:, None] + K, axis=1)
+        ib = np.argmax(A * H[:, None] + K, axis=1)
+        den = A[rows, ia] - A[rows, ib]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            fx = (K[rows, ib] - K[rows, ia]) / den
+        fx = np.where(np.isfinite(fx) & (fx >= L) & (fx <= H), fx, L)
+        cand = np.column_stack([L, H, fx])
+        F = np.max(A[:, None, :] * cand[:, :, None] + K[:, None, :], axis=2)
+        j = np.argmin(F, axis=1)
+        val[sl], frac[sl] = F[rows, j], cand[rows, j]
+    return val, np.clip(frac, 0.0, 1.0)
+
+
+def _sinusoid_range(nu: np.ndarray, b: np.ndarray, k: np.ndarray, aa: np.ndarray, ab: np.ndarray):
+    """(min, max) over α in [min(aa, ab), max(aa, ab)] of k_i + b·cos(α − ν_i): rows (L,), edges (n,) → (L, n).
+
+    The ends' values, and b or −b where the maximum (α ≡ ν_i) or minimum (α ≡ ν_i + π)
+    falls inside the interval (its width is below 2π).
+    """
+    lo_a = np.minimum(aa, ab)[:, None]
+    w = np.abs(ab - aa)[:, None]
+    ea = np.cos(aa[:, None] - nu[None, :])
+    eb = np.cos(ab[:, None] - nu[None, :])
+    top = np.maximum(ea, eb)
+    bot = np.minimum(ea, eb)
+    top = np.where(np.mod(nu[None, :] - lo_a, _TWO_PI_) <= w, 1.0, top)
+    bot = np.where(np.mod(nu[None, :] + math.pi - lo_a, _TWO_PI_) <= w, -1.0, bot)
+    bb = b[:, None]
+    return k + bb * bot, k + bb * top
+
+
+_TWO_PI_ = 2.0 * math.pi
+
+
+def _min_inside_arc_bb(nu: np.ndarray, c, b, a0, da, k, tol: float = 1e-13):
+    """(value, fraction): min over the arc α = a0 + f·da, f ∈ [0, 1], of F(α) = max_i (k_i + b cos(α − ν_i)).
+
+    A certified branch and bound (the value to ``tol`` = 1e-13, absolute, like
+    ``MIN_TOL`` for smooth shapes): the arc is cut into 32 pieces; on a piece,
+    F ≥ max_i min_piece(k_i + b cos(α − ν_i)) (closed form, :func:`_sinusoid_range`), and
+    the best value of F met so far (at the pieces' ends and midpoints) bounds the minimum
+    above; pieces whose lower bound is within ``tol`` of it are done, the others halved
+    (at most 64 live per arc, lowest bounds kept; beyond that, as for the smooth shapes'
+    ``_MAX_LIVE``, the certificate is lost for that arc), until none is left. The returned
+    value is F at the returned fraction (attained); the true minimum is at most ``tol``
+    below. Each step is linear in the edge count.
+    """
+    m = len(c)
+    val = np.empty(m)
+    frac = np.empty(m)
+    for r0 in range(0, m, _ROWS):
+        sl = slice(r0, r0 + _ROWS)
+        val[sl], frac[sl] = _arc_bb_block(nu, b[sl], a0[sl], da[sl], k[sl], tol)
+    return val, frac
+
+
+def _arc_bb_block(nu, b, a0, da, k, tol):
+    m = len(b)
+    pieces = 32
+    row = np.repeat(np.arange(m), pieces)
+    fa = np.tile(np.arange(pieces) / pieces, m)
+    fb = fa + 1.0 / pieces
+
+    def F(r, f):
+        return np.max(k[r] + b[r, None] * np.cos((a0[r] + f * da[r])[:, None] - nu[None, :]), axis=1)
+
+    rows = np.arange(m)
+    v0, v1 = F(rows, np.zeros(m)), F(rows, np.ones(m))
+    best = np.minimum(v0, v1)
+    bestf = np.where(v0 <= v1, 0.0, 1.0)
+    for _ in range(200):
+        if not len(row):
+            break
+        mid = 0.5 * (fa + fb)
+        vm = F(row, mid)
+        better = vm < best[row]
+        if np.any(better):
+            order = np.argsort(vm[better])[::-1]           # the lowest last: it wins the fancy assignment
+            rr, vv, ff = row[better][order], vm[better][order], mid[better][order]
+            best[rr] = vv
+            bestf[rr] = ff
+        lo_v, _ = _sinusoid_range(nu, b[row], k[row], a0[row] + fa * da[row], a0[row] + fb * da[row])
+        lower = lo_v.max(axis=1)
+        live = lower < best[row] - tol
+        row, fa, fb, mid, lower = row[live], fa[live], fb[live], mid[live], lower[live]
+        if not len(row):
+            break
+        # halve the live pieces; keep at most 64 per arc (the lowest bounds)
+        row = np.concatenate([row, row])
+        fa, fb = np.concatenate([fa, mid]), np.concatenate([mid, fb])
+        lower = np.concatenate([lower, lower])
+        order = np.lexsort((lower, row))
+        row, fa, fb, lower = row[order], fa[order], fb[order], lower[order]
+        rank = np.arange(len(row)) - np.searchsorted(row, row, side="left")
+        keep = rank < 64
+        row, fa, fb = row[keep], fa[keep], fb[keep]
+    return best, bestf
+
