@@ -3,9 +3,10 @@
 Prints, one line each: the time and peak memory of ``load_scene`` on a valid 1000-obstacle
 file (discs and boxes on a grid), on 1000 identical discs (reported as overlapping), on a
 ~50 MB file of overlapping discs (``mwr validate``), and — with ``--polygons`` — of
-``mwr.plan`` around one n-gon (n = 50, 100, 200 by default) and a hull of 5000 points
-(skipped past ``--timeout`` seconds each). Run:
-``python benchmarks/bench_robustness.py [--polygons] [--sizes 50 100 200] [--timeout 120]``.
+``mwr.plan`` around one n-gon (n = 50, 200, 1000 by default) and a hull of 5000 points
+(skipped past ``--timeout`` seconds each), with the target of issue 13 (< 10 s and
+< 500 MB) beside each. Run:
+``python benchmarks/bench_robustness.py [--polygons] [--sizes 50 200 1000] [--timeout 120]``.
 """
 
 from __future__ import annotations
@@ -77,13 +78,14 @@ def _timed_plan(kind: str, n: int, timeout: float) -> str:
     if queue.empty():
         return f"failed (exit code {proc.exitcode})"
     dt, mb, status, cost = queue.get()
-    return f"{dt:7.2f} s, peak {mb:6.0f} MB, {status}, cost {cost:.10g}"
+    verdict = "met" if dt < 10.0 and mb < 500.0 else "NOT met"
+    return f"{dt:7.2f} s, peak {mb:6.0f} MB, {status}, cost {cost:.10g}  (target < 10 s and < 500 MB: {verdict})"
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--polygons", action="store_true", help="also plan around many-vertex polygons")
-    ap.add_argument("--sizes", type=int, nargs="+", default=[50, 100, 200])
+    ap.add_argument("--sizes", type=int, nargs="+", default=[50, 200, 1000])
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--mb", type=float, default=50.0, help="size of the overlapping-discs file (MB)")
     args = ap.parse_args()
