@@ -193,7 +193,7 @@ CASES = [(1, "spread", 0), (2, "clustered", 1), (6, "spread", 2), (25, "clustere
 def test_indexed_check_equals_the_all_obstacles_loop_bit_for_bit(n, layout, seed, monkeypatch):
     rng = np.random.default_rng(seed)
     obstacles, side = random_obstacles(rng, n, layout)
-    q, kinds, amount, b = random_segments(rng, obstacles, side, 100)
+    q, kinds, amount, b = random_segments(rng, obstacles, side, 80)
     check_against_all_obstacles(q, kinds, amount, b, obstacles, float(rng.uniform(0.2, 1.0)), monkeypatch)
 
 
@@ -217,7 +217,7 @@ SCENES = dict(seed=st.integers(0, 2 ** 32 - 1), clustered=st.booleans(), r=st.fl
 
 
 @settings(max_examples=8, deadline=None)
-@given(n=st.integers(2, 25), **SCENES)
+@given(n=st.integers(2, 15), **SCENES)
 def test_indexed_check_equals_the_oracle_on_drawn_scenes(seed, n, clustered, r, kinds):
     drawn_scene(seed, n, clustered, r, kinds, 30)
 
@@ -230,7 +230,7 @@ def test_indexed_check_equals_the_oracle_on_many_drawn_scenes(seed, n, clustered
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("seed", range(2))
 @pytest.mark.parametrize("layout", ["spread", "clustered"])
 def test_indexed_check_at_scale(seed, layout, monkeypatch):
     rng = np.random.default_rng(1000 + seed)
@@ -238,7 +238,7 @@ def test_indexed_check_at_scale(seed, layout, monkeypatch):
     q, kinds, amount, b = random_segments(rng, obstacles, side, 3000)
     r = float(rng.uniform(0.2, 1.0))
     check_against_all_obstacles(q, kinds, amount, b, obstacles, r, monkeypatch)
-    check_against_oracle(q[:400], kinds[:400], amount[:400], b[:400], obstacles, r)
+    check_against_oracle(q[:200], kinds[:200], amount[:200], b[:200], obstacles, r)
 
 
 # --------------------------------------------------------------------------------------

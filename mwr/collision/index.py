@@ -12,16 +12,16 @@ and every trace a circle (m, R) that holds all its centre positions
 
 and the minimum of sd along the trace lies in [dist − outer, dist − inner]: an obstacle
 with |m − c| − R − outer > T cannot bring the trace below T. :class:`_ObstacleIndex`
-holds the circles' centres in a :class:`scipy.spatial.cKDTree`, built once per tuple of
-obstacles and cached; :meth:`_ObstacleIndex.pairs` returns, for a threshold T_t per
-trace, every (trace, obstacle) pair with |m_t − c_i| ≤ T_t + R_t + outer_i + margin (a
-ball query of radius T_t + R_t + max outer + margin, then filtered by each obstacle's
-outer radius). The thresholds (see :mod:`~mwr.collision.solve`): the decision distance
-r − tol when only ``free`` is wanted; for the exact minimum a distance T that the
-obstacles found within it show to be above the minimum (iterative deepening); for first
-contacts r. The margin,
-1e-9 × (the coordinates' scale), covers the rounding of every bound by orders of
-magnitude, so a pair left out is left out by far.
+holds the obstacles' bounding circles, built once per tuple of obstacles and cached
+(:func:`obstacle_index`); :meth:`_ObstacleIndex.pairs` returns, for a threshold T_t per
+trace, every (trace, obstacle) pair with |m_t − c_i| − R_t − outer_i ≤ T_t + margin,
+found with :class:`scipy.spatial.cKDTree` (a straight is first cut into pieces, see
+there, so that the pairs grow with its length, not its length squared). The thresholds
+(see :mod:`~mwr.collision.solve`): the decision distance r − tol when only ``free`` is
+wanted; for the exact minimum a distance T that the obstacles found within it show to be
+above the minimum (iterative deepening); for first contacts r. The margin, 1e-9 × (the
+coordinates' scale), covers the rounding of every bound by orders of magnitude, so a
+pair left out is left out by far.
 """
 
 from __future__ import annotations
@@ -98,12 +98,13 @@ def _prepared(shape: ConvexShape):
 
 
 class _ObstacleIndex:
-    """The prepared obstacles of one obstacle sequence and a k-d tree over their bounding circles.
+    """The prepared obstacles of one obstacle sequence, their bounding circles and a k-d tree of the centres.
 
     Attributes: ``prepared`` (per obstacle, :func:`_prepared`), ``cores``, ``centers``
     (n, 2), ``outer``, ``inner`` (n,), ``order`` (the processing order: discs, polygons,
     then the other shapes, each by index), ``max_outer``, ``scale`` (1 + the largest
-    centre coordinate + ``max_outer``) and ``tree`` (None for no obstacles).
+    centre coordinate + ``max_outer``) and ``tree`` (over the centres, for
+    :meth:`nearest`; None for no obstacles).
     """
 
     def __init__(self, obstacles):
@@ -136,7 +137,7 @@ class _ObstacleIndex:
         ``rows`` (default all) names the traces of ``m``, ``R``, ``threshold`` in the
         result; ``lines`` = (mask, p0, d) marks the straights among them.
 
-        A straight is cut into k pieces of length ≤ 2·(threshold + max outer), each with
+        A straight is cut into k pieces of length ≤ 4·(threshold + max outer), each with
         the circle on it as a diameter, and an obstacle is paired only with the piece
         that holds the clipped projection f = clip((c − p0)·d/|d|², 0, 1) of its centre,
         the segment's point nearest to c: each pair comes once, and the piece's distance
@@ -158,7 +159,7 @@ class _ObstacleIndex:
         count = np.ones(n_t, dtype=int)
         if lines is not None and np.any(lines[0]):
             is_line, p0, d = lines
-            width = 2.0 * np.maximum(threshold + self.max_outer, 1e-3 * self.scale)
+            width = 4.0 * np.maximum(threshold + self.max_outer, 1e-3 * self.scale)
             k = np.where(is_line, np.clip(np.ceil(2.0 * R / width), 1, 1 << 12), 1).astype(int)
             owner = np.repeat(np.arange(n_t), k)
             piece = np.arange(len(owner)) - np.repeat(np.cumsum(k) - k, k)

@@ -16,7 +16,7 @@ whether the minimum is below ``decide``: rows whose cap is already below it coll
 First contacts are searched only on rows whose minimum is ≤ r, against obstacles with
 dist − outer ≤ r.
 
-Broad phase (from ``INDEX_MIN_OBSTACLES`` = 24 obstacles on): each obstacle is checked only
+Broad phase (from ``INDEX_MIN_OBSTACLES`` = 30 obstacles on): each obstacle is checked only
 on the traces that :meth:`~mwr.collision.index._ObstacleIndex.pairs` gives it, never as
 an n × N array, and every pair left out is one that the all-obstacles loop would not
 change anything with:
@@ -51,7 +51,7 @@ from .closed_form import _disc_contact
 from .index import obstacle_index
 from .traces import _ARC, _LINE, _POINT, Traces, _trace_to_point, _trace_to_points, bounding_circles
 
-INDEX_MIN_OBSTACLES = 24
+INDEX_MIN_OBSTACLES = 30
 """From this many obstacles on the broad phase picks each trace's obstacles. Below, checking every trace against
 every obstacle is as fast (measured: the deciding check of 20 000 segments breaks even at about 30 obstacles).
 Set it above any count to run the all-obstacles loop, the reference the broad phase is tested against."""
@@ -77,7 +77,6 @@ def _solve(tr: Traces, obstacles: list, r: float, want_contact: bool, timings: d
     ix = obstacle_index(obstacles)
     if indexed is None:
         indexed = len(obstacles) >= INDEX_MIN_OBSTACLES
-    cores = ix.cores
 
     def clock(i, t):
         if timings is not None:
