@@ -18,7 +18,8 @@ is its own: the first ``mwr.plan`` (nothing built before it), a warm repeat of t
 query (``cache=False``; the scene's pair edges are kept), peak RSS, the obstacles the
 bounded query built its graph on, the pairs and vertices and edges actually built, and
 the split into families and chain search; then t(100)/t(10), t(1000)/t(100) and the
-RSS targets of the scale issue.
+RSS targets of the scale issue. A first line gives the bytes per stored pair edge and
+per scene-graph edge (tracemalloc, 30 obstacles).
 Targets of the issues are printed next to the measurements, never asserted.
 
 Run: ``python benchmarks/bench_planner.py [--budget 2 10] [--planner BITstar] [--quick]
@@ -228,11 +229,36 @@ def scale_one(n: int, seed: int) -> dict:
             "chain_search": p.timings.get("chain_search", math.nan)}
 
 
+def edge_bytes(n: int = 30, seed: int = 0) -> str:
+    """Bytes per stored pair edge and per scene-graph edge (tracemalloc) on random_scene(seed, n)."""
+    import tracemalloc
+    from mwr import planner
+    scene = random_scene(seed, n)
+    for j in range(n):
+        scene.grown(j)
+    gc.collect()
+    tracemalloc.start()
+    a = tracemalloc.get_traced_memory()[0]
+    store = planner._build_pairs(scene, [(j, k) for j in range(n) for k in range(j + 1, n)], {})
+    gc.collect()
+    b = tracemalloc.get_traced_memory()[0]
+    sg = planner._scene_graph(scene, None)
+    gc.collect()
+    c = tracemalloc.get_traced_memory()[0]
+    tracemalloc.stop()
+    stored = sum(len(v) for v in store.kept.values())
+    edges = sg.graph.number_of_edges()
+    return (f"  storage, random_scene({seed}, {n}): {(b - a) / stored:.0f} bytes per stored pair edge "
+            f"({stored} edges: Candidate, Path, vertices), {(c - b) / edges:.0f} bytes per scene-graph edge "
+            f"({edges}, E4 without paths until read)")
+
+
 def bench_scale(sizes, seeds: int) -> None:
     print()
     print("(d) scale: the first mwr.plan on a fresh random_scene(seed, n) (graph built inside), each run in its own "
           "subprocess; warm = the same query again (cache=False); RSS = the subprocess's peak; graph obst = obstacles "
           "the bounded query built its graph on; pairs = obstacle pairs whose edges were built (of all n(n-1)/2)")
+    print(edge_bytes(), flush=True)
     print(f"  {'n':>5s} {'seed':>4s} {'first s':>8s} {'warm s':>7s} {'RSS MB':>7s} {'graph obst':>10s} "
           f"{'pairs':>14s} {'verts':>6s} {'edges':>6s} {'families':>8s} {'search':>7s} {'gen s':>6s}  cost")
     per_n: dict = {}
