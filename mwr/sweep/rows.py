@@ -1,8 +1,10 @@
 """One task of a sweep on a worker: build the scene once, plan its queries, one row (a plain dict) per query.
 
 :func:`run_task` is what a Dask worker (or the in-process loop) runs for a
-:class:`~mwr.sweep.spec.Task`: the scene is built from its recipe and its graph
-(:func:`mwr.build_graph`) once, then every query not already done is planned with
+:class:`~mwr.sweep.spec.Task`: the scene is built from its recipe and (for scenes of at
+most ``mwr.planner.RESTRICT_ABOVE`` obstacles) its graph (:func:`mwr.build_graph`) once;
+a larger scene's queries build and keep the obstacle pairs they need. Then every query
+not already done is planned with
 :func:`mwr.plan` (``cache=False``, so that the timings are the planner's own) and read
 into a row (:func:`plan_row`). Nothing raised by one query leaves it: a query that fails
 becomes a row with ``status`` "error", its exception's type and message; a scene that
@@ -244,7 +246,7 @@ def _ompl_columns(plan, scene, start, goal, budgets, planner: str) -> dict:
 
 def iter_task(task, skip=frozenset()) -> Iterator[dict]:
     """The rows of ``task`` whose keys are not in ``skip``, option sets × queries in order (module docstring)."""
-    from ..planner import build_graph, plan as mwr_plan
+    from ..planner import RESTRICT_ABOVE, build_graph, plan as mwr_plan
 
     todo = [(oid, opts, i) for oid, opts, i in task.rows if task.key(oid, i) not in skip]
     if not todo:
@@ -253,7 +255,9 @@ def iter_task(task, skip=frozenset()) -> Iterator[dict]:
     t0 = time.perf_counter()
     try:
         scene = build_scene(task.source, task.scene_id)
-        build_graph(scene)
+        if len(scene.obstacles) <= RESTRICT_ABOVE:
+            build_graph(scene)          # the whole scene graph, which a small scene's queries use; larger
+            #                             scenes build the pairs their queries need (mwr.planner._families_bounded)
         queries = task_queries(task, scene)
     except Exception as exc:  # noqa: BLE001 -- a scene that cannot be built gives error rows
         err = _error(exc)
