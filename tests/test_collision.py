@@ -373,8 +373,9 @@ def dense_check(oracle, q, kinds, amount, b, r, res: BatchClearance):
     val[:, coarse] = (oracle(pts[:, coarse].reshape(-1, 2)) - r).reshape(n, -1)
     j = np.searchsorted(coarse, np.arange(SAMPLES))
     jl, jr = coarse[np.clip(j - 1, 0, len(coarse) - 1)], coarse[np.clip(j, 0, len(coarse) - 1)]
-    lb = np.maximum(val[:, jl] - np.hypot(*np.moveaxis(pts - pts[:, jl], -1, 0)),
-                    val[:, jr] - np.hypot(*np.moveaxis(pts - pts[:, jr], -1, 0)))
+    px, py = pts[..., 0].copy(), pts[..., 1].copy()     # contiguous coordinates: the same values, faster gathers
+    lb = np.maximum(val[:, jl] - np.hypot(px - px[:, jl], py - py[:, jl]),
+                    val[:, jr] - np.hypot(px - px[:, jr], py - py[:, jr]))
 
     def resolve(mask):
         need = mask & np.isnan(val)
