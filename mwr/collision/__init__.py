@@ -49,12 +49,16 @@ import numpy as np
 from .. import _validate
 from ..errors import InvalidInputError, InvalidParameterError
 from ..path import Path, Segment
-from .closed_form import _core, _disc_contact, _Poly, _Seg  # noqa: F401  (kept importable from mwr.collision)
-from .index import _PREPARED, _bounding, _prepared  # noqa: F401
 from .solve import _solve
-from .support_distance import _Smooth  # noqa: F401
 from .tolerances import CONTACT_TOL, FREE_TOL, MIN_TOL  # noqa: F401
 from .traces import Traces, _amounts, _kinds, _obstacles, _traces  # noqa: F401
+
+# the private names of the module this package was split from, still importable from mwr.collision
+from .branch_bound import _bb_contact, _bb_min, _lower_bound  # noqa: F401, E402
+from .closed_form import _core, _disc_contact, _Poly, _Seg  # noqa: F401, E402
+from .index import _PREPARED, _bounding, _prepared  # noqa: F401, E402
+from .support_distance import _cell_lb, _direct_normal, _Smooth  # noqa: F401, E402
+from .traces import _arc_frac, _norm, _trace_points, _trace_to_point  # noqa: F401, E402
 
 __all__ = ["Clearance", "PathClearance", "BatchClearance", "segment_clearance", "path_clearance",
            "is_free", "segments_clearance", "batch_clearance", "FREE_TOL", "MIN_TOL", "CONTACT_TOL"]
