@@ -12,7 +12,8 @@ dist − outer ≤ min sd ≤ dist − inner. ``cap`` = min_i (dist_i − inner_
 bound of the minimum; a polygon or smooth obstacle with dist − outer > cap cannot
 attain it and is skipped, and cap (lowered by every exact value found) prunes the branch
 and bound of the smooth shapes. Decision mode (``decide`` = r − tol) certifies only
-whether the minimum is below ``decide``: rows whose cap is already below it collide.
+whether the minimum is below ``decide``: rows whose cap is already below it collide, and
+rows whose best value is below it are not checked against further polygons.
 First contacts are searched only on rows whose minimum is ≤ r, against obstacles with
 dist − outer ≤ r.
 
@@ -209,6 +210,8 @@ def _minimum(tr: Traces, ix, groups, cap, best, bf, bi, decide, clock) -> None:
             update(rows, dist - pg.radius, frac, i)
         else:
             sel = rows[dist - ix.outer[i] <= cap[rows]]
+            if decide is not None:               # rows already below the threshold collide, whatever comes
+                sel = sel[best[sel] >= decide]
             tk = tr.kind[sel]
             for trace in (_POINT, _LINE, _ARC):
                 rs = sel[tk == trace]
