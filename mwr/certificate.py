@@ -16,7 +16,8 @@ What it proves: the path is feasible (exact collision check) and its cost is exa
 the optimum of the families' graph joined with the sampled chain graph at the stated
 resolution (nothing in that graph below the bound was missed, when ``exhaustive``); its
 free pieces are extremals and its events satisfy the first-order conditions to the
-printed residuals. What it does not prove: global optimality among all paths — a
+printed residuals. Where a boundary is so long relative to b that a grid's stated cap
+bound (``grid_spacing``), the graph and the search are those of the coarser spacing. What it does not prove: global optimality among all paths — a
 cheaper chain whose events fall between the samples by more than the sampling can
 resolve is not excluded. Finer resolutions narrow that gap (:mod:`mwr.chain_search`).
 """
@@ -24,7 +25,7 @@ resolve is not excluded. Finer resolutions narrow that gap (:mod:`mwr.chain_sear
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 __all__ = ["Certificate", "lemma_checks"]
 
@@ -51,6 +52,9 @@ class Certificate:
     max_lambda3: float                # Lemma 4: |λ3| at tangent jump points of tight pieces
     max_residual: float               # control law (24) on the free pieces
     max_abs_phi: float                # max |φ_i| on the free pieces (≤ 1)
+    # {obstacle: {grid: spacing}} where a stated cap made a boundary grid coarser than its b/k (scene units):
+    # "jumps" (b/8), "equal_angle" (b/16), "chain_search" (b/samples_per_b), "detour" (b/2); empty: none bound
+    grid_spacing: dict = field(default_factory=dict)
 
     @property
     def improved(self) -> bool:
@@ -70,6 +74,10 @@ class Certificate:
         lines.append(f"chain {self.chain.kinds or '(free)'}; |∂J/∂x| = {self.gradient_norm:.2e}; "
                      f"Lemma 3 {self.max_tangent_error:.1e}, Lemma 4 |λ3| {self.max_lambda3:.1e}, "
                      f"law (24) residual {self.max_residual:.1e}, max|φ| {self.max_abs_phi:.9f}")
+        if self.grid_spacing:
+            lines.append("capped grids (spacing, coarser than the usual b/k): " + "; ".join(
+                f"obstacle {j} " + ", ".join(f"{name} {h:.4g}" for name, h in grids.items())
+                for j, grids in sorted(self.grid_spacing.items())))
         return "\n".join(lines)
 
 

@@ -53,9 +53,18 @@ from .path import Path, Segment
 from .reeds_shepp import (CANDIDATES, candidate_amounts, candidate_costs, free_distance, free_paths,
                           shortest_free_path, to_local)
 
-__all__ = ["Resolution", "SearchResult", "chain_search"]
+__all__ = ["MAX_SAMPLES", "Resolution", "SearchResult", "chain_search"]
 
 _ROT, _ARC, _RS = 0, 1, 2
+
+
+MAX_SAMPLES = 4096
+"""Cap on the arc-length samples of one boundary in the chain search (:meth:`Resolution.samples`).
+
+Each sample carries 2 + ``headings`` configurations (18 at the default resolution, about
+74 000 per capped boundary); a boundary longer than MAX_SAMPLES·b/samples_per_b (2048 b
+at the default 2 per b) gets MAX_SAMPLES samples at spacing L/MAX_SAMPLES.
+"""
 
 
 @dataclass(frozen=True)
@@ -64,8 +73,10 @@ class Resolution:
 
     A boundary of length L gets ``samples_per_b · ⌈L/b⌉`` samples evenly in arc length
     (spacing ≤ b/samples_per_b), each with the two tangent headings and ``headings``
-    evenly spaced ones. :meth:`finer` doubles both, which nests the sample sets (and so
-    the search graphs).
+    evenly spaced ones, but at most :data:`MAX_SAMPLES` (then the spacing is L/MAX_SAMPLES,
+    :meth:`spacing`; the planner reports it). :meth:`finer` doubles both, which nests the
+    sample sets (and so the search graphs) while the cap binds at neither resolution; where
+    it binds at both the sets are equal (the finer search is no finer on that boundary).
     """
 
     samples_per_b: int = 2
@@ -79,7 +90,15 @@ class Resolution:
                                             f"must be an integer ≥ {1 if name == 'samples_per_b' else 0}, got {v!r}")
 
     def samples(self, length: float, b: float) -> int:
-        return max(4, int(self.samples_per_b) * int(math.ceil(length / b - 1e-12)))
+        """Samples on a boundary of length L: ``samples_per_b · ⌈L/b⌉`` (at least 4), at most :data:`MAX_SAMPLES`."""
+        cells = length / b - 1e-12
+        if not math.isfinite(cells) or int(self.samples_per_b) * cells > MAX_SAMPLES:
+            return MAX_SAMPLES
+        return min(MAX_SAMPLES, max(4, int(self.samples_per_b) * int(math.ceil(cells))))
+
+    def spacing(self, length: float, b: float) -> float:
+        """The arc-length spacing of :meth:`samples` on a boundary of length L (> b/samples_per_b where capped)."""
+        return length / self.samples(length, b)
 
     def finer(self) -> "Resolution":
         """The nested resolution: twice the samples, twice the headings."""

@@ -657,7 +657,9 @@ def _certificate_json(c) -> dict | None:
             "chain": [{"kind": ev.kind, "obstacle": ev.obstacle, "params": [float(v) for v in ev.params]}
                       for ev in c.chain.events],
             "gradient_norm": num(c.gradient_norm), "max_tangent_error": num(c.max_tangent_error),
-            "max_lambda3": num(c.max_lambda3), "max_residual": num(c.max_residual), "max_abs_phi": num(c.max_abs_phi)}
+            "max_lambda3": num(c.max_lambda3), "max_residual": num(c.max_residual), "max_abs_phi": num(c.max_abs_phi),
+            "grid_spacing": {str(j): {k: float(h) for k, h in grids.items()}
+                             for j, grids in sorted(getattr(c, "grid_spacing", {}).items())}}
 
 
 # --------------------------------------------------------------------------------------

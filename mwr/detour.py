@@ -5,8 +5,8 @@ max(|v|, b|ω|) ≥ |v|), and a free trace never enters the interior of a grown 
 P_j. For a grown disc the shortest curve around it is in closed form (tangents and an
 arc; its radius taken 1e-9 smaller). For any other P_j this module keeps an inscribed convex
 polygon Q_j (vertices on ∂P_j: the ends of its flat pieces, and points at most ``spacing``
-apart along its curved ones, pulled towards its centroid by 1e-9 of its size so that every
-point of ∂P_j lies strictly outside): Q_j ⊂ P_j, so a curve avoiding int P_j avoids
+apart along its curved ones — farther where :data:`MAX_VERTICES` binds —, pulled towards
+its centroid by 1e-9 of its size so that every point of ∂P_j lies strictly outside): Q_j ⊂ P_j, so a curve avoiding int P_j avoids
 int Q_j too, and the shortest curve from a to b avoiding int Q_j — the straight segment
 where it misses Q_j, else the shorter of the two taut strings over Q_j (tangent from a,
 along ∂Q_j, tangent to b) — is a lower bound of every free path's cost from a to b.
@@ -22,7 +22,18 @@ import numpy as np
 
 from .geometry import Disc
 
-__all__ = ["DetourBound"]
+__all__ = ["MAX_VERTICES", "DetourBound"]
+
+MAX_VERTICES = 4096
+"""Cap on the vertices of one inscribed polygon Q_j (beyond the ends of its flat pieces, which are always kept).
+
+Curved pieces longer in all than that many ``spacing`` steps get vertices every
+(curved length)/(MAX_VERTICES − pieces) instead: Q_j is still inscribed, so the bound stays
+a bound, only less tight. Polygons with more pieces than the cap keep one vertex per piece.
+"""
+
+_CHUNK_CELLS = 1 << 21
+"""Segment-vertex pairs per :func:`_detour` call (its arrays are (segments, vertices)): about 16 MB each."""
 
 
 class DetourBound:
@@ -41,10 +52,14 @@ class DetourBound:
                 self.discs.append((np.asarray(ob.center, dtype=float), R))
                 continue
             g = scene.grown(j)
-            # vertices at every piece's start, and every `spacing` inside curved pieces (a flat needs none)
+            # vertices at every piece's start, and every `spacing` inside curved pieces (a flat needs none),
+            # at most MAX_VERTICES in all (a coarser spacing on huge curved boundaries: a bound still)
+            curved = sum(piece.length for piece in g._pieces if piece.kind != "flat")
+            room = max(MAX_VERTICES - len(g._pieces), len(g._pieces))
+            step = spacing if curved / spacing <= room else curved / room
             marks = []
             for piece in g._pieces:
-                n = 1 if piece.kind == "flat" else max(1, int(math.ceil(piece.length / spacing)))
+                n = 1 if piece.kind == "flat" else max(1, int(math.ceil(piece.length / step)))
                 marks += [piece.s0 + i * piece.length / n for i in range(n)]
             if len(marks) < 8:
                 marks = list(np.arange(8) * (g.length / 8))
@@ -153,7 +168,10 @@ class DetourBound:
             if disc:
                 out[k] = np.maximum(out[k], _around_disc(c, R, a[k], b[k]))
             else:
-                out[k] = np.maximum(out[k], _detour(v, cum, a[k], b[k], L[k]))
+                step = max(1, _CHUNK_CELLS // len(v))      # segments per call: memory bounded by the cap, not the calls
+                for lo in range(0, len(k), step):
+                    kk = k[lo:lo + step]
+                    out[kk] = np.maximum(out[kk], _detour(v, cum, a[kk], b[kk], L[kk]))
 
     def _grid(self):
         if not hasattr(self, "_grid_cache"):

@@ -69,6 +69,7 @@ from .collision import batch_clearance
 from .completion import complete
 from .errors import MwrError
 from .extremal import Extremal, extremal
+from .geometry import Disc
 from .graph.contacts import contact_edges
 from .graph.edges import (Candidate, CandidatePool, Vertex, boundary_edge, direct_edges,
                           pair_edges_many, scene_free, terminal_pools)
@@ -471,8 +472,10 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     Raises
     ------
     mwr.errors.ResourceLimitError
-        An obstacle boundary too long for the planner's grids (more than
-        ``mwr.graph.jumps.MAX_GRID_POINTS`` points at spacing b/16, about 3000 b around).
+        An obstacle too large relative to b for double precision (more than
+        ``MAX_SCALE_RATIO`` b across). Below that, boundaries too long for the grids' caps
+        are planned at the coarser spacing the cap gives, reported in
+        ``counts["grid_spacing"]`` and the certificate (:func:`_check_grids`).
 
     Notes
     -----
@@ -491,15 +494,20 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
             m = float(scene.clearance(np.array(q[:2])))
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
-    _check_grids(scene)
+    capped = _check_grids(scene, resolution)
     options = dict(verify=verify, resolution=resolution, slack=slack, max_expansions=max_expansions, cache=cache,
                    thorough=bool(thorough))
     frame = _frame(scene)
     if frame is None:
-        return _plan(scene, q0, q1, **options)
-    norm, centre, unit = frame
-    out = _plan(norm, _to_frame(q0, centre, unit), _to_frame(q1, centre, unit), **options)
-    return _from_frame(out, scene, norm, q0, q1, centre, unit)
+        out = _plan(scene, q0, q1, **options)
+    else:
+        norm, centre, unit = frame
+        out = _from_frame(_plan(norm, _to_frame(q0, centre, unit), _to_frame(q1, centre, unit), **options),
+                          scene, norm, q0, q1, centre, unit)
+    if capped:                           # the resolution the answer had where a cap bound (scene units)
+        cert = None if out.certificate is None else replace(out.certificate, grid_spacing=capped)
+        out = replace(out, counts={**out.counts, "grid_spacing": capped}, certificate=cert)
+    return out
 
 
 def _plan(scene: Scene, q0, q1, *, verify: bool, resolution, slack: float, max_expansions, cache: bool,
@@ -682,22 +690,67 @@ def _graph_from_frame(graph: nx.Graph, scene: Scene, norm: Scene, q0, q1, centre
     return nx.freeze(out)
 
 
-def _check_grids(scene: Scene) -> None:
-    """The boundary grids of the planner fit their cap (mwr.graph.jumps.MAX_GRID_POINTS), else a clear error."""
+def _check_grids(scene: Scene, resolution) -> dict:
+    """The spacings of the planner's boundary grids on the obstacles where a stated cap bound them (scene units).
+
+    Returns {obstacle: {grid: spacing}}, only the obstacles and grids whose cap bound:
+    ``"jumps"`` (the E5/E9 jump grid and the touch bounds, b/8 below
+    ``mwr.graph.jumps.MAX_GRID_POINTS``), ``"equal_angle"`` (the E3 seeds, b/16, with two
+    or more obstacles), ``"chain_search"`` (``resolution.samples_per_b`` per b below
+    ``mwr.chain_search.MAX_SAMPLES``) and ``"detour"`` (the chain search's inscribed
+    polygons, b/2 along curved pieces below ``mwr.detour.MAX_VERTICES``; a lower bound at
+    any spacing, so it does not change the answer, only the search's speed). Empty for
+    every scene whose boundaries are under about 2000 b around.
+
+    Raises
+    ------
+    mwr.errors.ResourceLimitError
+        An obstacle too large relative to b for double precision (:data:`MAX_SCALE_RATIO`).
+    """
+    from .chain_search import MAX_SAMPLES
+    from .detour import MAX_VERTICES
     from .errors import ResourceLimitError
-    from .graph.jumps import MAX_GRID_POINTS, grid_size
+    from .graph.jumps import grid_capped, grid_size
 
     b = scene.robot.b
-    per_b = 16 if len(scene.obstacles) > 1 else 8          # the equal-angle seeds (E3) use b/16, the jumps b/8
+    out: dict = {}
     for j in range(len(scene.obstacles)):
-        length = scene.grown(j).length
-        n = grid_size(length, b, per_b)
-        if n > MAX_GRID_POINTS:
+        g = scene.grown(j)
+        length = g.length
+        x0, y0, x1, y1 = scene.obstacles[j].bounding_box()
+        size = math.hypot(x1 - x0, y1 - y0) + 2.0 * scene.robot.r       # the grown obstacle's diameter, at most
+        if not size <= MAX_SCALE_RATIO * b:
             raise ResourceLimitError(
-                f"obstacle {j}: its grown boundary is {length:.4g} long, {length / b:.3g} half axles (b = {b:.4g}); "
-                f"the planner's boundary grid (spacing b/{per_b}) would need {n:.3g} points, more than the cap of "
-                f"{MAX_GRID_POINTS} (mwr.graph.jumps.MAX_GRID_POINTS): obstacles up to about "
-                f"{MAX_GRID_POINTS / per_b:.0f} b around can be planned")
+                f"obstacle {j}: its grown boundary is {size:.4g} across, {size / b:.3g} half axles (b = {b:.4g}); "
+                f"the planner works where b = 1 with tolerances of 1e-9, which double precision holds on obstacles "
+                f"up to {MAX_SCALE_RATIO:.0e} b across (mwr.planner.MAX_SCALE_RATIO)")
+        mine = {}
+        if grid_capped(length, b, 8):
+            mine["jumps"] = length / grid_size(length, b, 8)
+        if len(scene.obstacles) > 1 and grid_capped(length, b, 16):
+            mine["equal_angle"] = length / grid_size(length, b, 16)
+        if resolution is not None and resolution.samples(length, b) == MAX_SAMPLES \
+                and resolution.spacing(length, b) > b / resolution.samples_per_b:
+            mine["chain_search"] = resolution.spacing(length, b)
+        curved = sum(piece.length for piece in g._pieces if piece.kind != "flat")
+        room = max(MAX_VERTICES - len(g._pieces), len(g._pieces))
+        if resolution is not None and curved / (0.5 * b) > room and not isinstance(scene.obstacles[j], Disc):
+            mine["detour"] = curved / room
+        if mine:
+            out[j] = mine
+    return out
+
+
+MAX_SCALE_RATIO = 1e7
+"""Largest size of a grown obstacle (its bounding box's diagonal + 2r), in half axles b.
+
+In the frame where b = 1 a coordinate X carries a rounding of about 1.1e-16·X, and the RS
+words' angles lose more (an arccos near 1 keeps only ~1e-8), while the junction and
+collision tolerances are 1e-9 there. Measured on one disc of radius R with b = 0.5,
+r = 0.6, start and goal 1.2 R from its centre: R = 2e7 (1.1e8 b across by this measure)
+plans, R = 5e7 (2.8e8 b) fails to join its pieces; the cap leaves a factor of 11.
+``tests/test_resolution_caps.py`` checks both sides of the cap.
+"""
 
 
 def _plan_key(scene: Scene, q0, q1, *options):

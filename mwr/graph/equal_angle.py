@@ -24,9 +24,10 @@ only matter where every cheaper free path collides; both are generated (``n_max`
 collision is checked by the caller.
 
 Approximate, stated: roots are seeded from the grid pairs (spacing ≤ b/16 on each
-boundary, pairs closer than 2nb) where the residual norm is locally minimal and within
-a few grid steps' change of zero, and solved by damped Newton (finite-difference Jacobian) to |residual| ≤ 1e-11;
-two roots closer than the grid spacing can be found as one.
+boundary, coarser where :data:`~mwr.graph.jumps.MAX_GRID_POINTS` binds; pairs closer
+than 2nb) where the residual norm is locally minimal and within a few grid steps'
+change of zero, and solved by damped Newton (finite-difference Jacobian) to
+|residual| ≤ 1e-11; two roots closer than the grid spacing can be found as one.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..geometry.boundary import GrownBoundary
 from ..path import Path, Segment
@@ -78,15 +80,41 @@ def equal_angle_roots(bj: GrownBoundary, bk: GrownBoundary, b: float, n: int, *,
 
 
 def _seeds(norm_of, ii, kk, shape, bound):
-    """Grid pairs (ii, kk) where the residual norm is ≤ ``bound`` and ≤ its 8 neighbours' (periodic; inf off the pairs)."""
-    norm = np.full(shape, np.inf)
-    norm[ii, kk] = norm_of
+    """Grid pairs (ii, kk) where the residual norm is ≤ ``bound`` and ≤ its 8 neighbours' (periodic; inf off the pairs).
+
+    The pairs are looked up by their flat index in a sorted array (memory linear in the
+    pairs, not in the product of the grids).
+    """
+    key = ii.astype(np.int64) * shape[1] + kk
+    order = np.argsort(key, kind="stable")
+    sorted_key, sorted_norm = key[order], norm_of[order]
     ok = norm_of <= bound
     for di in (-1, 0, 1):
         for dk in (-1, 0, 1):
             if di or dk:
-                ok &= norm_of <= norm[(ii - di) % shape[0], (kk - dk) % shape[1]]
+                nb = ((ii - di) % shape[0]).astype(np.int64) * shape[1] + (kk - dk) % shape[1]
+                at = np.minimum(np.searchsorted(sorted_key, nb), max(len(sorted_key) - 1, 0))
+                there = np.where(sorted_key[at] == nb, sorted_norm[at], np.inf) if len(sorted_key) else np.inf
+                ok &= norm_of <= there
     return ii[ok], kk[ok]
+
+
+def _close_pairs(pj: np.ndarray, pk: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(i, k, |pj[i] − pk[k]|) for the pairs closer than ``reach``, in row-major order (a cKDTree query)."""
+    if len(pj) * len(pk) <= _DENSE_PAIRS:
+        dist = np.hypot(pj[:, None, 0] - pk[None, :, 0], pj[:, None, 1] - pk[None, :, 1])
+        i, k = np.nonzero(dist <= reach)
+        return i, k, dist[i, k]
+    lists = cKDTree(pj).query_ball_tree(cKDTree(pk), reach * (1 + 1e-12))
+    i = np.repeat(np.arange(len(pj)), [len(x) for x in lists])
+    k = np.array([c for x in lists for c in sorted(x)], dtype=int)
+    d = np.hypot(pj[i, 0] - pk[k, 0], pj[i, 1] - pk[k, 1])
+    keep = d <= reach
+    return i[keep], k[keep], d[keep]
+
+
+_DENSE_PAIRS = 4_000_000
+"""Above this many grid pairs the close pairs come from a k-d tree instead of the dense distance matrix."""
 
 
 def equal_angle_roots_all(bj: GrownBoundary, bk: GrownBoundary, b: float, ns=(1, 2), *, per_b: int = 16,
@@ -110,10 +138,11 @@ def equal_angle_roots_all(bj: GrownBoundary, bk: GrownBoundary, b: float, ns=(1,
     cols = np.flatnonzero(np.all((pk >= lo) & (pk <= hi), axis=1))
     if not len(rows) or not len(cols):
         return out
-    dist = np.hypot(pj[rows, None, 0] - pk[None, cols, 0], pj[rows, None, 1] - pk[None, cols, 1])
+    pri, pci, pdist = _close_pairs(pj[rows], pk[cols], 2 * max(ns) * b + 2 * (hj + hk))
     seeds_s, seeds_t, seeds_n = [], [], []
     for n in ns:
-        ri, ci = np.nonzero(dist <= 2 * n * b + 2 * (hj + hk))
+        near = pdist <= 2 * n * b + 2 * (hj + hk)
+        ri, ci = pri[near], pci[near]
         if not len(ri):
             continue
         ii, kk = rows[ri], cols[ci]

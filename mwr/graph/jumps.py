@@ -15,7 +15,8 @@ construction covers every arrival shape of E5 (``C S`` tangents,
 it needs only ``point(s)`` and ``heading(s)`` of the grown boundary.
 
 Approximate, stated: the minima are *bracketed* on a grid of spacing ≤ b/8 along ∂P
-(two minima of one g_σ closer than that can merge, and a minimum whose basin is
+(|∂P|/MAX_GRID_POINTS on a boundary longer than MAX_GRID_POINTS·b/8, :data:`MAX_GRID_POINTS`;
+two minima of one g_σ closer than the spacing can merge, and a minimum whose basin is
 narrower than the grid is missed) and *refined* by Brent's method (golden section with
 parabolic steps, :func:`_brent_min`) to a bracket
 of 1e-7·(1 + |∂P|); on a smooth minimum the cost error is then ~1e-14 (quadratic in
@@ -35,13 +36,12 @@ import math
 
 import numpy as np
 
-from ..errors import ResourceLimitError
 from ..geometry.boundary import GrownBoundary
 from ..reeds_shepp import CANDIDATES, candidate_amounts, candidate_costs, candidate_path, free_distance, to_local
 from .edges import Candidate, CandidatePool, Vertex
 from .geodesic import geodesic_to_boundary
 
-__all__ = ["MAX_GRID_POINTS", "grid_size", "boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "jump_pool", "grid_costs",
+__all__ = ["MAX_GRID_POINTS", "grid_size", "grid_capped", "boundary_grid", "boundary_configs", "terminal_jump_edges", "jump_edges", "jump_pool", "grid_costs",
            "refine_minima"]
 
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
@@ -51,35 +51,38 @@ _KINK_AFTER_START = 8     # the same from a parabola through three known points 
 
 
 MAX_GRID_POINTS = 50_000
-"""Cap on the points of one boundary grid (:func:`boundary_grid`): about 300 MB of candidate costs.
+"""Cap on the points of one boundary grid (:func:`boundary_grid`): about 300 MB of candidate costs at the cap.
 
-The grid's spacing b/per_b is what the bracketing of the jump points needs, so a longer
-grid is not thinned (which would silently miss minima): a boundary longer than
-MAX_GRID_POINTS·b/per_b (6250 b for the jump grid) raises
-:class:`~mwr.errors.ResourceLimitError` instead.
+A boundary longer than MAX_GRID_POINTS·b/per_b (6250 b for the jump grid at b/8, 3125 b
+for the equal-angle seeds at b/16) gets exactly MAX_GRID_POINTS points, evenly: the
+spacing is then |∂P|/MAX_GRID_POINTS, coarser than b/per_b. The bracketing the grid
+exists for is then that coarser (two minima closer than the spacing can merge, a basin
+narrower than it can be missed); the planner reports the spacing it had wherever the
+cap bound (``Plan.counts["grid_spacing"]``, ``Certificate.grid_spacing``).
 """
 
 
 def grid_size(length: float, b: float, per_b: int = 8, minimum: int = 64) -> int:
-    """Points of the grid of :func:`boundary_grid` on a boundary of this length (may exceed the cap)."""
+    """Points of the grid of :func:`boundary_grid` on a boundary of this length: ⌈per_b·L/b⌉ (≥ ``minimum``),
+    at most :data:`MAX_GRID_POINTS`."""
     ratio = per_b * length / b
-    return max(minimum, math.ceil(ratio)) if math.isfinite(ratio) and ratio < 2.0 ** 62 else 2 ** 62
+    if not (math.isfinite(ratio) and ratio < MAX_GRID_POINTS):
+        return max(minimum, MAX_GRID_POINTS)
+    return max(minimum, math.ceil(ratio))
+
+
+def grid_capped(length: float, b: float, per_b: int = 8, minimum: int = 64) -> bool:
+    """Whether :data:`MAX_GRID_POINTS` binds: the grid's spacing L/n is then larger than b/per_b."""
+    return length / grid_size(length, b, per_b, minimum) > b / per_b
 
 
 def boundary_grid(bj: GrownBoundary, b: float, per_b: int = 8, minimum: int = 64) -> np.ndarray:
-    """Uniform arc-length grid on ∂P with spacing ≤ b/``per_b`` (at least ``minimum`` points).
+    """Uniform arc-length grid on ∂P: n = :func:`grid_size` points, spacing |∂P|/n.
 
-    Raises
-    ------
-    ResourceLimitError
-        If that needs more than :data:`MAX_GRID_POINTS` points.
+    The spacing is ≤ b/``per_b`` unless the cap :data:`MAX_GRID_POINTS` binds
+    (:func:`grid_capped`); then it is |∂P|/MAX_GRID_POINTS.
     """
     n = grid_size(bj.length, b, per_b, minimum)
-    if n > MAX_GRID_POINTS:
-        raise ResourceLimitError(
-            f"a grown obstacle boundary is {bj.length:.4g} long, {bj.length / b:.3g} half axles (b = {b:.4g}): its "
-            f"grid of spacing b/{per_b} would need {n:.3g} points, more than the cap of {MAX_GRID_POINTS}; the planner "
-            f"handles obstacles up to about {MAX_GRID_POINTS / per_b:.0f} b around")
     return np.arange(n) * (bj.length / n)
 
 
