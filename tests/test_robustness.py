@@ -450,21 +450,20 @@ def test_far_from_the_origin_full(k, shift):
 
 
 # --- stated caps on the planner's grids -----------------------------------------------------------
-@pytest.mark.parametrize("b, radius", [(1e-12, 1.0), (0.5, 1e12), (1e-4, 1.0)])
-def test_grids_beyond_the_cap_are_a_clear_error(b, radius, capsys, tmp_path):
+# (b = 1e-4 on a unit disc, beyond the grids' caps but within precision, plans: tests/test_resolution_caps.py)
+@pytest.mark.parametrize("b, radius", [(1e-12, 1.0), (0.5, 1e12)])
+def test_obstacles_beyond_the_precision_cap_are_a_clear_error(b, radius, capsys, tmp_path):
     from mwr.errors import ResourceLimitError
     from mwr.geometry import Disc
-    from mwr.graph.jumps import MAX_GRID_POINTS
 
     scene = mwr.Scene(mwr.Robot(b, 1.2 * b), [Disc((0, 0), radius)], start=(-3 * radius, 0, 0),
                       goal=(3 * radius, 0, 0))
-    with pytest.raises(ResourceLimitError, match=rf"^obstacle 0: its grown boundary is .* more than the cap of "
-                                                 rf"{MAX_GRID_POINTS}"):
+    with pytest.raises(ResourceLimitError, match=r"^obstacle 0: its grown boundary is .* across, .* half axles"):
         mwr.plan(scene)
     f = tmp_path / "big.json"
     scene.to_json(f)
     [line] = _cli_error(["plan", str(f)], capsys)
-    assert "more than the cap" in line
+    assert "MAX_SCALE_RATIO" in line
 
 
 def test_obstacle_count_cap():
