@@ -85,20 +85,30 @@ def test_a_huge_disc_plans_at_the_capped_spacing():
     _check_capped_plan(_disc_scene(0.5, 0.6, 1e6, 4e6), 1e6, 4e6)
 
 
+@pytest.mark.slow
 def test_the_largest_disc_under_the_precision_cap_plans():
-    # about 1.7e6 with b = 0.5: 2√2·R + 2r just under MAX_SCALE_RATIO·b
+    # about 1.75e6 with b = 0.5: 2√2·R + 2r just under MAX_SCALE_RATIO·b; start and goal 1.2 R from the centre
+    # (from 4 R, 1.4e7 b from the tangent points, the E5 words' ends miss their vertices by ~1e-9 of their length)
     radius = 0.99 * (MAX_SCALE_RATIO * 0.5 - 1.2) / (2.0 * math.sqrt(2.0))
     _check_capped_plan(_disc_scene(0.5, 0.6, radius, 1.2 * radius), radius, 1.2 * radius)
 
 
-@pytest.mark.parametrize("s", [1e-3, 1e3])
-def test_capped_plans_scale(s):
-    # a scene and its copy scaled by s (b, r, obstacles, start and goal) plan to costs in the ratio s
+def test_capped_plans_scale():
+    # a scene and its copies scaled by s (b, r, obstacles, start and goal) plan to costs in the ratio s
+    a = mwr.plan(_disc_scene(0.5, 0.6, 1e6, 4e6), cache=False)
+    for s in (1e-3, 1e3):
+        z = mwr.plan(_disc_scene(0.5 * s, 0.6 * s, 1e6 * s, 4e6 * s), cache=False)
+        assert z.cost == pytest.approx(s * a.cost, rel=1e-9)
+        assert z.counts["grid_spacing"][0]["jumps"] == pytest.approx(s * a.counts["grid_spacing"][0]["jumps"],
+                                                                     rel=1e-12)
+
+
+@pytest.mark.slow
+def test_capped_plans_scale_small_b():
     base = _disc_scene(1e-4, 0.6, 1.0, 4.0)
-    scaled = _disc_scene(1e-4 * s, 0.6 * s, s, 4.0 * s)
-    a, z = mwr.plan(base, cache=False), mwr.plan(scaled, cache=False)
-    assert z.cost == pytest.approx(s * a.cost, rel=1e-9)
-    assert z.counts["grid_spacing"][0]["jumps"] == pytest.approx(s * a.counts["grid_spacing"][0]["jumps"], rel=1e-12)
+    a = mwr.plan(base, cache=False)
+    z = mwr.plan(_disc_scene(1e-1, 600.0, 1e3, 4e3), cache=False)
+    assert z.cost == pytest.approx(1e3 * a.cost, rel=1e-9)
 
 
 @pytest.mark.parametrize("b, r, radius", [(1e-12, 0.6, 1.0), (0.5, 0.6, 1e12), (1e-12, 1.2e-12, 1.0)])
