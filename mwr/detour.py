@@ -24,12 +24,14 @@ from .geometry import Disc
 
 __all__ = ["MAX_VERTICES", "DetourBound"]
 
-MAX_VERTICES = 4096
-"""Cap on the vertices of one inscribed polygon Q_j (beyond the ends of its flat pieces, which are always kept).
+MAX_VERTICES = 512
+"""Cap on the vertices of one inscribed polygon Q_j (every piece's start is one of them).
 
-Curved pieces longer in all than that many ``spacing`` steps get vertices every
-(curved length)/(MAX_VERTICES − pieces) instead: Q_j is still inscribed, so the bound stays
-a bound, only less tight. Polygons with more pieces than the cap keep one vertex per piece.
+Curved pieces longer in all than (MAX_VERTICES − pieces) ``spacing`` steps get vertices
+every (curved length)/(MAX_VERTICES − pieces) instead: Q_j is still inscribed, so the bound
+stays a bound, only less tight. A boundary of more than MAX_VERTICES/2 pieces keeps one
+vertex per piece. Each chain-search expansion prices the bound for every target against
+every vertex, so this cap bounds that work per obstacle.
 """
 
 _CHUNK_CELLS = 1 << 21
