@@ -700,7 +700,8 @@ def _check_grids(scene: Scene, resolution) -> dict:
     ``mwr.chain_search.MAX_SAMPLES``) and ``"detour"`` (the chain search's inscribed
     polygons, b/2 along curved pieces below ``mwr.detour.MAX_VERTICES``; a lower bound at
     any spacing, so it does not change the answer, only the search's speed). Empty for
-    every scene whose boundaries are under about 2000 b around.
+    every scene whose boundaries are under about 250 b around (the detour's cap, on curved
+    boundaries other than discs; 2048 b for the chain search at its default resolution).
 
     Raises
     ------
