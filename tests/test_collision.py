@@ -572,8 +572,6 @@ def test_closed_form_cores_agree_with_the_generic_branch_and_bound(shape, monkey
     """Capsules and rounded boxes are checked as core ⊕ disc(ρ) in closed form; the certified branch and bound over
     the support function (the route of every other shape) must give the same minima and first contacts. The
     segments include straights along the core segment's line (where a two-edge polygon's half-planes degenerate)."""
-    import mwr.collision as col
-
     rng = np.random.default_rng(17)
     q, kinds, amount, b = random_segments(rng, 3000, shape.bounding_box()[:2], 3.5, 0.8)
     if isinstance(shape, geo.Capsule):                     # traces on the core's line, beyond and across it
@@ -584,9 +582,15 @@ def test_closed_form_cores_agree_with_the_generic_branch_and_bound(shape, monkey
         kinds = np.r_[kinds, np.full(200, "S")]
         amount = np.r_[amount, rng.uniform(-2.0, 2.0, 200) * float(np.hypot(*e))]
         b = np.r_[b, np.full(200, 0.5)]
+    import mwr.collision.index as index
+
     exact = batch_clearance(q, kinds, amount, b, [shape], 0.8)
-    monkeypatch.setattr(col, "_core", lambda s: ("smooth", None, 0.0))
+    # the driver reads the core through mwr.collision.index (cached per shape): patch it there, empty the caches
+    monkeypatch.setattr(index, "_core", lambda s: ("smooth", None, 0.0))
+    monkeypatch.setattr(index, "_PREPARED", {})
+    monkeypatch.setattr(index, "_INDEXES", {})
     generic = batch_clearance(q, kinds, amount, b, [shape], 0.8)
+    assert index._prepared(shape)[0][0] == "smooth"        # the generic route really ran
     np.testing.assert_allclose(exact.min_clearance, generic.min_clearance, atol=1e-12, rtol=0)
     has = ~np.isnan(exact.first_contact)
     assert np.array_equal(has, ~np.isnan(generic.first_contact))

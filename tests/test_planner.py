@@ -106,7 +106,7 @@ def test_queries_leave_the_scene_graph_and_each_other_unchanged():
     assert mwr.build_graph(sc) is sg
     assert nx.is_frozen(sg.graph) and nx.is_frozen(plan(sc).graph)
     assert sorted((repr(u), repr(v), d["cost"], d["family"]) for u, v, d in sg.graph.edges(data=True)) == before
-    fresh = [plan(scenes.load("mixed_shapes"), a, z).cost for a, z in queries]
+    fresh = [plan(scenes.load("mixed_shapes"), a, z, cache=False).cost for a, z in queries]    # not the memo
     np.testing.assert_allclose(costs, fresh, rtol=1e-12)
     assert costs[0] == pytest.approx(costs[1], rel=1e-9)            # time reversal
 

@@ -7,6 +7,7 @@ import importlib
 import itertools
 import json
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -487,7 +488,7 @@ def test_shape_distance_against_shapely_on_random_pairs():
 
 @pytest.mark.parametrize("kinds", [("disc", "disc"), ("disc", "polygon"), ("polygon", "disc"), ("polygon", "polygon")])
 def test_fast_paths_agree_with_the_support_function_path(kinds):
-    rng = np.random.default_rng(hash(kinds) % 2 ** 32)
+    rng = np.random.default_rng(zlib.crc32(repr(kinds).encode()))
     for _ in range(150):
         a = _random_shape(rng, kinds[0], rng.uniform(-1, 1, 2))
         b = _random_shape(rng, kinds[1], rng.uniform(-1, 1, 2) + rng.uniform(0, 5) * np.array([0.6, 0.8]))
