@@ -71,7 +71,7 @@ from .errors import MwrError
 from .extremal import Extremal, extremal
 from .geometry import Disc
 from .graph.contacts import contact_edges
-from .graph.edges import (Candidate, CandidatePool, Vertex, boundary_edge, direct_edges,
+from .graph.edges import (Candidate, CandidatePool, Vertex, boundary_edge, boundary_pairs, direct_edges,
                           pair_edges_many, scene_free, terminal_pools)
 from .graph.equal_angle import equal_angle_edges
 from .graph.geodesic import geodesic_to_boundary
@@ -382,13 +382,7 @@ class _BoundaryEdge:
 
 def _boundary_edges(j: int, bj, vertices, b: float) -> list[_BoundaryEdge]:
     """:func:`~mwr.graph.edges.boundary_edges` as :class:`_BoundaryEdge` records (the same vertex pairs)."""
-    out = []
-    for c in (1, -1):
-        vs = sorted({v for v in vertices if v.obstacle == j and v.c == c}, key=lambda v: v.s)
-        if len(vs) < 2:
-            continue
-        out += [_BoundaryEdge(a, z, j, bj, b) for a, z in zip(vs, vs[1:] + vs[:1])]
-    return out
+    return [_BoundaryEdge(a, z, j, bj, b) for a, z in boundary_pairs(j, vertices)]
 
 
 def _new_graph() -> nx.Graph:

@@ -40,7 +40,7 @@ from .tangents import common_tangents, common_tangents_many
 
 __all__ = ["Vertex", "Candidate", "ReversalGroup", "vertex_at", "vertices_at", "boundary_edge", "bitangent_edges",
            "reversal_edges", "reversal_groups", "reversal_rows", "candidate_rows", "scene_free", "first_free", "pair_edges", "all_pair_edges",
-           "pair_edges_many",
+           "pair_edges_many", "boundary_pairs",
            "boundary_edges", "terminal_edges", "terminal_edges_many", "terminal_pool", "terminal_pools", "direct_edges",
            "CandidatePool"]
 
@@ -500,12 +500,16 @@ def boundary_edges(j: int, bj: GrownBoundary, vertices, b: float) -> list[Candid
     Forward CCW for c = +1, backward CCW for c = −1; the clockwise route between two
     vertices is the reversal of a chain of these (the graph is undirected).
     """
+    return [boundary_edge(j, bj, a, z, b) for a, z in boundary_pairs(j, vertices)]
+
+
+def boundary_pairs(j: int, vertices) -> list[tuple[Vertex, Vertex]]:
+    """The (vertex, next vertex counter-clockwise) pairs of ∂P_j's vertices, per heading class (+1, then −1)."""
     out = []
     for c in (1, -1):
         vs = sorted({v for v in vertices if v.obstacle == j and v.c == c}, key=lambda v: v.s)
-        if len(vs) < 2:
-            continue
-        out += [boundary_edge(j, bj, a, z, b) for a, z in zip(vs, vs[1:] + vs[:1])]
+        if len(vs) >= 2:
+            out += list(zip(vs, vs[1:] + vs[:1]))
     return out
 
 
