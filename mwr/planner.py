@@ -12,8 +12,11 @@ word meeting at a touch of ∂P) or boundary arcs (E4) — keeps the candidates 
 exact collision check of :mod:`mwr.collision` passes, and searches it (A* with the
 straight distance to the goal, :func:`_shortest`; the graph is a networkx graph).
 
-The scene part (E1–E4 between obstacles, the jump grids) is built once per scene
-(:func:`build_graph`); a query adds its edges to a fork of it, family by family, each
+The scene part (E1–E4 between obstacles, the jump grids) is built once per scene and
+obstacle pair, when a query first needs the pair (:class:`_PairStore`; :func:`build_graph`
+builds every pair), and on scenes of more than :data:`RESTRICT_ABOVE` obstacles a query
+uses only the obstacles and pairs that a path below a bound can use
+(:func:`_families_bounded`); a query adds its edges to a fork of it, family by family, each
 time against the cost ``ub`` of the best path so far: the free direct words (E6, E7);
 the ``C S`` arrivals (E5) at every obstacle that a path cheaper than ``ub`` can touch (its
 cost is at least the shortest curve from p_I to p_G through ∂P_j around P_j,
