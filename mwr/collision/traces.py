@@ -189,24 +189,32 @@ def _trace_to_point(tr: Traces, sl: dict, c) -> tuple[np.ndarray, np.ndarray]:
         dist[s] = _norm(tr.p0[s] - c)
     s = sl["line"]
     if s.stop > s.start:
-        p0, d = tr.p0[s], tr.d[s]
-        w = c - p0
-        f = np.clip((w[:, 0] * d[:, 0] + w[:, 1] * d[:, 1]) / (d[:, 0] ** 2 + d[:, 1] ** 2), 0.0, 1.0)
-        dist[s] = _norm(w - f[:, None] * d)
-        frac[s] = f
+        dist[s], frac[s] = _line_to_point(tr.p0[s], tr.d[s], c)
     s = sl["arc"]
     if s.stop > s.start:
-        w = c - tr.center[s]
-        rho = _norm(w)
-        beta = np.arctan2(w[:, 1], w[:, 0])
-        f = _arc_frac(beta, tr.a0[s], tr.da[s])
-        inside = f <= 1.0
-        d0 = _norm(tr.p0[s] - c)
-        d1 = _norm(tr.p1[s] - c)
-        end = np.where(d1 < d0, 1.0, 0.0)
-        dist[s] = np.where(inside, np.abs(rho - tr.rad[s]), np.minimum(d0, d1))
-        frac[s] = np.where(inside, f, end)
+        dist[s], frac[s] = _arc_to_point(tr.center[s], tr.rad[s], tr.a0[s], tr.da[s], tr.p0[s], tr.p1[s], c)
     return dist, frac
+
+
+def _line_to_point(p0, d, c) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from the segments p0 + f·d, f ∈ [0, 1], to the points c (one, or one per row), and the f of it."""
+    w = c - p0
+    f = np.clip((w[:, 0] * d[:, 0] + w[:, 1] * d[:, 1]) / (d[:, 0] ** 2 + d[:, 1] ** 2), 0.0, 1.0)
+    return _norm(w - f[:, None] * d), f
+
+
+def _arc_to_point(center, rad, a0, da, p0, p1, c) -> tuple[np.ndarray, np.ndarray]:
+    """Distance from the arcs (centre, radius, start angle a0, sweep da, ends p0, p1) to the points c, and the
+    fraction of the nearest arc point: the radial projection where its angle lies in the arc, else an end."""
+    w = c - center
+    rho = _norm(w)
+    beta = np.arctan2(w[:, 1], w[:, 0])
+    f = _arc_frac(beta, a0, da)
+    inside = f <= 1.0
+    d0 = _norm(p0 - c)
+    d1 = _norm(p1 - c)
+    end = np.where(d1 < d0, 1.0, 0.0)
+    return np.where(inside, np.abs(rho - rad), np.minimum(d0, d1)), np.where(inside, f, end)
 
 
 def bounding_circles(tr: Traces) -> tuple[np.ndarray, np.ndarray]:
@@ -231,8 +239,9 @@ def bounding_circles(tr: Traces) -> tuple[np.ndarray, np.ndarray]:
 def _trace_to_points(tr: Traces, rows: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(distance from trace ``rows[k]`` to the point ``c[k]``, fraction of the nearest trace point), for pairs.
 
-    Elementwise the same arithmetic as :func:`_trace_to_point`, so a pair gives the very
-    value that the all-rows version gives for that row and point.
+    The same kernels as :func:`_trace_to_point` (:func:`_line_to_point`, :func:`_arc_to_point`,
+    elementwise), so a pair gives the very value that the all-rows version gives for that
+    row and point.
     """
     m = len(rows)
     dist = np.empty(m)
@@ -244,23 +253,9 @@ def _trace_to_points(tr: Traces, rows: np.ndarray, c: np.ndarray) -> tuple[np.nd
     s = kind == _LINE
     if np.any(s):
         rs = rows[s]
-        p0, d = tr.p0[rs], tr.d[rs]
-        w = c[s] - p0
-        f = np.clip((w[:, 0] * d[:, 0] + w[:, 1] * d[:, 1]) / (d[:, 0] ** 2 + d[:, 1] ** 2), 0.0, 1.0)
-        dist[s] = _norm(w - f[:, None] * d)
-        frac[s] = f
+        dist[s], frac[s] = _line_to_point(tr.p0[rs], tr.d[rs], c[s])
     s = kind == _ARC
     if np.any(s):
         rs = rows[s]
-        cs = c[s]
-        w = cs - tr.center[rs]
-        rho = _norm(w)
-        beta = np.arctan2(w[:, 1], w[:, 0])
-        f = _arc_frac(beta, tr.a0[rs], tr.da[rs])
-        inside = f <= 1.0
-        d0 = _norm(tr.p0[rs] - cs)
-        d1 = _norm(tr.p1[rs] - cs)
-        end = np.where(d1 < d0, 1.0, 0.0)
-        dist[s] = np.where(inside, np.abs(rho - tr.rad[rs]), np.minimum(d0, d1))
-        frac[s] = np.where(inside, f, end)
+        dist[s], frac[s] = _arc_to_point(tr.center[rs], tr.rad[rs], tr.a0[rs], tr.da[rs], tr.p0[rs], tr.p1[rs], c[s])
     return dist, frac
