@@ -20,6 +20,11 @@ printed residuals. Where a boundary is so long relative to b that a grid's state
 bound (``grid_spacing``), the graph and the search are those of the coarser spacing. What it does not prove: global optimality among all paths — a
 cheaper chain whose events fall between the samples by more than the sampling can
 resolve is not excluded. Finer resolutions narrow that gap (:mod:`mwr.chain_search`).
+
+A scene with an obstacle more than ``mwr.planner.MAX_SCALE_RATIO`` b across is planned by
+the small-b limit (:mod:`mwr.limit`, ``source`` "limit"): the certificate then proves
+more, global optimality to within ``limit_gap`` (every path costs at least the Euclidean
+length of the centre's shortest path), and the search and lemma fields are empty (NaN, 0).
 """
 
 from __future__ import annotations
@@ -55,6 +60,8 @@ class Certificate:
     # {obstacle: {grid: spacing}} where a stated cap made a boundary grid coarser than its b/k (scene units):
     # "jumps" (b/8), "equal_angle" (b/16), "chain_search" (b/samples_per_b), "detour" (b/2); empty: none bound
     grid_spacing: dict = field(default_factory=dict)
+    # source "limit" (obstacles beyond mwr.planner.MAX_SCALE_RATIO b): cost − optimum ≤ limit_gap, proved (mwr.limit)
+    limit_gap: float = math.nan
 
     @property
     def improved(self) -> bool:
@@ -62,6 +69,11 @@ class Certificate:
         return self.final_cost < self.families_cost - 1e-12
 
     def summary(self) -> str:
+        if self.source == "limit":
+            return (f"small-b limit (an obstacle is beyond mwr.planner.MAX_SCALE_RATIO half axles across): the "
+                    f"Euclidean shortest path of the centre, E = {self.final_cost - self.limit_gap:.15g}, driven "
+                    f"with rotations in place at its ends; returned {self.final_cost:.15g}, within "
+                    f"{self.limit_gap:.3g} of the optimum (every path costs at least E)")
         res = self.resolution
         searched = f"{self.search_cost:.9f}" if self.resolution is not None else "off"
         lines = [f"families {self.families_cost:.9f}, polished {self.polished_cost:.9f}, "

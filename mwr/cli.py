@@ -335,8 +335,17 @@ def _summary(plan, scene, start, goal) -> list[str]:
     for k, v in sorted(plan.counts.items()):
         if isinstance(v, (tuple, list)) and len(v) == 2:
             fams.append(f"{k} {v[1]}/{v[0]}")
-        else:
+        elif not isinstance(v, dict):      # frame, grid spacings, limit: printed below and in the certificate
             fams.append(f"{k} {v}")
+    frame = plan.counts.get("frame")
+    if plan.certificate is not None and plan.certificate.source == "limit":
+        lines.append("graph:    none (small-b limit: the Euclidean shortest path of the centre, see the certificate)")
+        if frame:
+            lines.append(f"frame:    planned at unit {frame['unit']:.6g}, centre ({frame['centre'][0]:.6g}, "
+                         f"{frame['centre'][1]:.6g})")
+        lines.append("timings:  " + ", ".join(f"{k} {v:.3g} s" for k, v in plan.timings.items()))
+        lines.append("certificate:")
+        return lines + ["  " + line for line in plan.certificate.summary().splitlines()]
     # the graph keeps one edge per vertex pair (the cheapest), so its edges per family (the --plot legend's
     # counts) can be fewer than the free candidates found; both are printed, labelled
     in_graph: dict[str, int] = {}
@@ -346,6 +355,9 @@ def _summary(plan, scene, start, goal) -> list[str]:
                  f"(one per vertex pair, the cheapest): "
                  + ", ".join(f"{k} {v}" for k, v in sorted(in_graph.items())))
     lines.append(f"edges:    free/candidates per family: {', '.join(fams)}")
+    if frame:
+        lines.append(f"frame:    planned at unit {frame['unit']:.6g}, centre ({frame['centre'][0]:.6g}, "
+                     f"{frame['centre'][1]:.6g}) (the normalised frame: p = centre + unit·p')")
     lines.append("timings:  " + ", ".join(f"{k} {v:.3g} s" for k, v in plan.timings.items()))
     if plan.certificate is not None:
         lines.append("certificate:")
@@ -659,7 +671,8 @@ def _certificate_json(c) -> dict | None:
             "gradient_norm": num(c.gradient_norm), "max_tangent_error": num(c.max_tangent_error),
             "max_lambda3": num(c.max_lambda3), "max_residual": num(c.max_residual), "max_abs_phi": num(c.max_abs_phi),
             "grid_spacing": {str(j): {k: float(h) for k, h in grids.items()}
-                             for j, grids in sorted(getattr(c, "grid_spacing", {}).items())}}
+                             for j, grids in sorted(getattr(c, "grid_spacing", {}).items())},
+            "limit_gap": num(c.limit_gap)}
 
 
 # --------------------------------------------------------------------------------------

@@ -469,10 +469,12 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
     Raises
     ------
     mwr.errors.ResourceLimitError
-        An obstacle too large relative to b for double precision (more than
-        ``MAX_SCALE_RATIO`` b across). Below that, boundaries too long for the grids' caps
-        are planned at the coarser spacing the cap gives, reported in
-        ``counts["grid_spacing"]`` and the certificate (:func:`_check_grids`).
+        An obstacle more than ``MAX_SCALE_RATIO`` b across (too large relative to b for
+        double precision) in a query that the small-b limit (:func:`_limit_plan`, which
+        plans such scenes) bounds only to worse than 1e-9 relative. Below that size,
+        boundaries too long for the grids' caps are planned at the coarser spacing the cap
+        gives, reported in ``counts["grid_spacing"]`` and the certificate
+        (:func:`_check_grids`).
 
     Notes
     -----
@@ -491,6 +493,9 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
             m = float(scene.clearance(np.array(q[:2])))
             return Plan("infeasible", math.inf, None, nx.Graph(),
                         reason=f"{name} {q} is in collision (clearance {m:.3g} < 0)")
+    huge = _beyond_precision(scene)
+    if huge is not None:
+        return _limit_plan(scene, q0, q1, huge)
     capped = _check_grids(scene, resolution)
     options = dict(verify=verify, resolution=resolution, slack=slack, max_expansions=max_expansions, cache=cache,
                    thorough=bool(thorough))
@@ -635,7 +640,7 @@ def _from_frame(out: Plan, scene: Scene, norm: Scene, q0, q1, centre, b: float) 
     if cert is not None:
         cert = replace(cert, families_cost=cert.families_cost * b, polished_cost=cert.polished_cost * b,
                        search_cost=cert.search_cost * b, final_cost=path.cost, bound=cert.bound * b,
-                       max_lambda3=cert.max_lambda3 * b)
+                       max_lambda3=cert.max_lambda3 * b, limit_gap=cert.limit_gap * b)
     graph = _graph_from_frame(out.graph, scene, norm, q0, q1, centre, b)
     return Plan(out.status, path.cost, path, graph, tuple(jps), out.reason, out.timings, counts, cert)
 
@@ -700,14 +705,11 @@ def _check_grids(scene: Scene, resolution) -> dict:
     every scene whose boundaries are under about 250 b around (the detour's cap, on curved
     boundaries other than discs; 2048 b for the chain search at its default resolution).
 
-    Raises
-    ------
-    mwr.errors.ResourceLimitError
-        An obstacle too large relative to b for double precision (:data:`MAX_SCALE_RATIO`).
+    Scenes with an obstacle beyond :data:`MAX_SCALE_RATIO` b are planned by the limit
+    (:func:`_limit_plan`) and never reach this.
     """
     from .chain_search import MAX_SAMPLES
     from .detour import MAX_VERTICES
-    from .errors import ResourceLimitError
     from .graph.jumps import grid_capped, grid_size
 
     b = scene.robot.b
@@ -715,13 +717,6 @@ def _check_grids(scene: Scene, resolution) -> dict:
     for j in range(len(scene.obstacles)):
         g = scene.grown(j)
         length = g.length
-        x0, y0, x1, y1 = scene.obstacles[j].bounding_box()
-        size = math.hypot(x1 - x0, y1 - y0) + 2.0 * scene.robot.r       # the grown obstacle's diameter, at most
-        if not size <= MAX_SCALE_RATIO * b:
-            raise ResourceLimitError(
-                f"obstacle {j}: its grown boundary is {size:.4g} across, {size / b:.3g} half axles (b = {b:.4g}); "
-                f"the planner works where b = 1 with tolerances of 1e-9, which double precision holds on obstacles "
-                f"up to {MAX_SCALE_RATIO:.0e} b across (mwr.planner.MAX_SCALE_RATIO)")
         mine = {}
         if grid_capped(length, b, 8):
             mine["jumps"] = length / grid_size(length, b, 8)
@@ -747,8 +742,73 @@ words' angles lose more (an arccos near 1 keeps only ~1e-8), while the junction 
 collision tolerances are 1e-9 there. Measured on one disc of radius R with b = 0.5,
 r = 0.6, start and goal 1.2 R from its centre: R = 2e7 (1.1e8 b across by this measure)
 plans, R = 5e7 (2.8e8 b) fails to join its pieces; the cap leaves a factor of 11.
+Scenes with a larger obstacle are planned by the small-b limit (:func:`_limit_plan`).
 ``tests/test_resolution_caps.py`` checks both sides of the cap.
 """
+
+
+def _beyond_precision(scene: Scene):
+    """(index, size) of the first obstacle more than :data:`MAX_SCALE_RATIO` b across, else None."""
+    b = scene.robot.b
+    for j, ob in enumerate(scene.obstacles):
+        x0, y0, x1, y1 = ob.bounding_box()
+        size = math.hypot(x1 - x0, y1 - y0) + 2.0 * scene.robot.r       # the grown obstacle's diameter, at most
+        if not size <= MAX_SCALE_RATIO * b:
+            return j, size
+    return None
+
+
+def _limit_plan(scene: Scene, q0, q1, huge) -> Plan:
+    """:func:`plan` for a scene with an obstacle beyond :data:`MAX_SCALE_RATIO` b: the small-b limit (:mod:`mwr.limit`).
+
+    Planned in the frame p ↦ (p − c)/L (L the extent of the obstacles and terminals, c its
+    centre: coordinates O(1), b/L tiny) and mapped back. The answer is the Euclidean
+    shortest path of the centre with rotations in place at its ends; every path costs at
+    least its length E, so the plan is within ``certificate.limit_gap`` = cost − E of the
+    optimum. Where that gap exceeds ``mwr.limit.GAP_REL``·E (start and goal within about
+    1e9 b of each other next to such an obstacle) the query is refused.
+
+    Raises
+    ------
+    mwr.errors.ResourceLimitError
+        The limit's gap is above ``GAP_REL``·E for this query.
+    """
+    from .chain import Chain
+    from .errors import ResourceLimitError
+    from .limit import GAP_REL, limit_path
+
+    t0 = time.perf_counter()
+    j, size = huge
+    b, r = scene.robot.b, scene.robot.r
+    boxes = np.array([ob.bounding_box() for ob in scene.obstacles] + [(q[0], q[1], q[0], q[1]) for q in (q0, q1)],
+                     dtype=float)
+    lo, hi = boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)
+    centre = (float(0.5 * (lo[0] + hi[0])), float(0.5 * (lo[1] + hi[1])))
+    unit = float(max(hi - lo)) + 2.0 * r
+    norm = Scene(Robot(b / unit, r / unit), [_shape_to_frame(ob, centre, unit, i) for i, ob in enumerate(scene.obstacles)])
+    f0, f1 = _to_frame(q0, centre, unit), _to_frame(q1, centre, unit)
+    found = limit_path(norm, f0, f1)
+    counts = {"limit": {"obstacle": j, "size_in_b": size / b}}
+    if found is None:
+        return Plan("infeasible", math.inf, None, nx.Graph(), counts=counts,
+                    reason="no path: the goal cannot be reached by the robot's centre (small-b limit)")
+    if not found.gap <= GAP_REL * found.length:
+        raise ResourceLimitError(
+            f"obstacle {j}: its grown boundary is {size:.4g} across, {size / b:.3g} half axles (b = {b:.4g}), beyond "
+            f"the {MAX_SCALE_RATIO:.0e} b that double precision resolves (mwr.planner.MAX_SCALE_RATIO); the small-b "
+            f"limit bounds this query's optimum only to {found.gap / found.length:.2g} relative (it needs "
+            f"≤ {GAP_REL:.0e}: start and goal farther apart)")
+    _verify(found.path, norm, f1)
+    nan = math.nan
+    cert = Certificate(families_cost=nan, polished_cost=nan, search_cost=math.inf, final_cost=found.path.cost,
+                       source="limit", resolution=None, bound=nan, exhaustive=False, configurations=0, tube=0,
+                       expanded=0, checked=0, chain=Chain(tuple(f0), tuple(f1), ()), gradient_norm=nan,
+                       max_tangent_error=nan, max_lambda3=nan, max_residual=nan, max_abs_phi=nan,
+                       limit_gap=found.gap)
+    t = time.perf_counter() - t0
+    out = Plan("optimal", found.path.cost, found.path, nx.Graph(), (), timings={"limit": t, "total": t},
+               counts=counts, certificate=cert)
+    return _from_frame(out, scene, norm, q0, q1, centre, unit)
 
 
 def _plan_key(scene: Scene, q0, q1, *options):

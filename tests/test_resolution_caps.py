@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import mwr
-from mwr import cli
 from mwr.boundary_motion import BoundarySegment
 from mwr.chain_search import MAX_SAMPLES, Resolution
 from mwr.collision import batch_clearance
@@ -111,22 +110,9 @@ def test_capped_plans_scale_small_b():
     assert z.cost == pytest.approx(1e3 * a.cost, rel=1e-9)
 
 
-@pytest.mark.parametrize("b, r, radius", [(1e-12, 0.6, 1.0), (0.5, 0.6, 1e12), (1e-12, 1.2e-12, 1.0)])
-def test_beyond_the_precision_cap_is_a_clear_error(b, r, radius, capsys, tmp_path):
-    scene = _disc_scene(b, r, radius, 3.0 * radius)
-    with pytest.raises(ResourceLimitError, match=r"^obstacle 0: its grown boundary is .* across, .* half axles .* "
-                                                 r"up to 1e\+07 b across \(mwr\.planner\.MAX_SCALE_RATIO\)$"):
-        mwr.plan(scene)
-    f = tmp_path / "big.json"
-    scene.to_json(f)
-    assert cli.main(["plan", str(f)]) == cli.EXIT_INPUT
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    [line] = err.strip().splitlines()
-    assert line.startswith("mwr: error: obstacle 0:") and "MAX_SCALE_RATIO" in line
-
-
+# Far beyond the cap (b = 1e-12 of a unit disc, a disc of radius 1e12) the small-b limit plans: tests/test_limit.py.
 def test_just_beyond_the_precision_cap_is_the_error():
+    # beyond the cap but too close for the small-b limit's 1e-9 (its gap ~b, E ~ 1e7 b): refused
     radius = 1.01 * (MAX_SCALE_RATIO * 0.5 - 1.2) / (2.0 * math.sqrt(2.0))
     with pytest.raises(ResourceLimitError, match="MAX_SCALE_RATIO"):
         mwr.plan(_disc_scene(0.5, 0.6, radius, 1.2 * radius))

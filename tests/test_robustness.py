@@ -16,6 +16,7 @@ import mwr
 from mwr import cli
 from mwr.errors import InvalidConfigurationError, InvalidParameterError, InvalidSceneError, InvalidShapeError, \
     MwrError
+from mwr.geometry import Disc
 from mwr.scene import MAX_DEPTH, load_scene
 
 SINGLE = json.loads(mwr.scenes.path("single_disc").read_text())
@@ -452,18 +453,20 @@ def test_far_from_the_origin_full(k, shift):
 # --- stated caps on the planner's grids -----------------------------------------------------------
 # (b = 1e-4 on a unit disc, beyond the grids' caps but within precision, plans: tests/test_resolution_caps.py)
 @pytest.mark.parametrize("b, radius", [(1e-12, 1.0), (0.5, 1e12)])
-def test_obstacles_beyond_the_precision_cap_are_a_clear_error(b, radius, capsys, tmp_path):
-    from mwr.errors import ResourceLimitError
-    from mwr.geometry import Disc
-
+def test_obstacles_beyond_the_precision_cap_plan_by_the_limit(b, radius, capsys, tmp_path):
+    # were MemoryErrors (585 TiB, 731 TiB): now the small-b limit, to the closed form (tests/test_limit.py)
     scene = mwr.Scene(mwr.Robot(b, 1.2 * b), [Disc((0, 0), radius)], start=(-3 * radius, 0, 0),
                       goal=(3 * radius, 0, 0))
-    with pytest.raises(ResourceLimitError, match=r"^obstacle 0: its grown boundary is .* across, .* half axles"):
-        mwr.plan(scene)
+    result = mwr.plan(scene)
+    assert result.status == "optimal" and result.certificate.source == "limit"
+    _ends_at(result.path, scene.goal)
+    rg, d = radius + 1.2 * b, 3 * radius
+    assert result.cost == pytest.approx(2 * math.sqrt(d * d - rg * rg) + rg * (math.pi - 2 * math.acos(rg / d)),
+                                        rel=1e-9)
     f = tmp_path / "big.json"
     scene.to_json(f)
-    [line] = _cli_error(["plan", str(f)], capsys)
-    assert "MAX_SCALE_RATIO" in line
+    assert cli.main(["plan", str(f)]) == 0
+    assert "Traceback" not in capsys.readouterr().err
 
 
 def test_obstacle_count_cap():
