@@ -43,7 +43,9 @@ __all__ = ["main", "plan_document", "load_scene_arg", "EXIT_OK", "EXIT_OUTPUT", 
 EXIT_OK, EXIT_OUTPUT, EXIT_INPUT, EXIT_INFEASIBLE, EXIT_OCP = 0, 1, 2, 3, 4
 JSON_FORMAT = "mwr-plan/1"
 WHEEL_SAMPLE_STEP = 0.005
-"""Time step of the sampled wheel speeds exported for curved smooth boundary pieces."""
+"""Time step of the sampled wheel speeds exported for curved smooth boundary pieces (below the cap)."""
+WHEEL_MAX_SAMPLES = 4001
+"""Cap on the samples of one such piece: a longer piece gets this many, (duration)/(WHEEL_MAX_SAMPLES − 1) apart."""
 
 DEFAULT_START = (0.0, 0.0, 0.0)
 DEFAULT_GOAL = (2.0, 1.5, 2.5)      # free optimum L+ S+ L+ | R-: straight, swings and a cusp
@@ -570,7 +572,8 @@ def _boundary_wheel_pieces(i: int, seg, q0, t0: float, b: float) -> list[dict]:
     On arcs and flats of ∂P the curvature is constant, so the wheel speeds are too (law
     "constant"); on curved smooth pieces (grown ellipses, superellipses, support-function
     shapes) they vary with the curvature and are exported sampled (law "sampled": an
-    odd number of evenly spaced samples, ends included, at most WHEEL_SAMPLE_STEP apart).
+    odd number of evenly spaced samples, ends included, at most WHEEL_SAMPLE_STEP apart, but
+    at most WHEEL_MAX_SAMPLES of them: the samples' own times show the spacing used).
     """
     total = seg.duration(b)
     marks = [seg.s0] + _boundary_breaks(seg) + [seg.s1]
@@ -585,7 +588,7 @@ def _boundary_wheel_pieces(i: int, seg, q0, t0: float, b: float) -> list[dict]:
             u1, u2 = seg.wheels_at(q0, b, np.array([0.5 * (ta + tb) / total]))
             out.append({**base, "law": "constant", "u1": float(u1[0]), "u2": float(u2[0])})
         else:
-            m = max(1, int(math.ceil((tb - ta) / (2 * WHEEL_SAMPLE_STEP))))
+            m = min((WHEEL_MAX_SAMPLES - 1) // 2, max(1, math.ceil(min((tb - ta) / (2 * WHEEL_SAMPLE_STEP), 1e9))))
             frac = np.linspace(ta, tb, 2 * m + 1) / total
             u1, u2 = seg.wheels_at(q0, b, frac)
             out.append({**base, "law": "sampled", "t": [float(t0 + f * total) for f in frac],

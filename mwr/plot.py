@@ -118,14 +118,20 @@ def draw_robot(ax, q, robot, **style):
 
 # --------------------------------------------------------------------------------------
 # trajectory
+SEGMENT_MAX_SAMPLES = 20001
+"""Cap on the points drawn per segment (a boundary arc 1e6 b long is drawn coarser than every 0.05 b)."""
+
+
 def _segment_times(t0: float, t1: float, seg, b: float = 1.0) -> np.ndarray:
     """Sample times of one segment: its ends for a straight, every 2° of turning otherwise
-    (and, along a boundary, at least every 0.05·b of arc length)."""
+    (and, along a boundary, at least every 0.05·b of arc length), at most
+    :data:`SEGMENT_MAX_SAMPLES`."""
     if seg.kind == "S":
         return np.array([t0, t1])
-    m = max(12, int(math.ceil(abs(seg.delta_theta) / math.radians(2.0))) + 1)
+    want = abs(seg.delta_theta) / math.radians(2.0)
     if seg.kind == "B":
-        m = max(m, int(math.ceil(seg.cost(b) / (0.05 * b))) + 1)
+        want = max(want, seg.cost(b) / (0.05 * b))
+    m = max(12, min(SEGMENT_MAX_SAMPLES, math.ceil(min(want, 1e9)) + 1))
     return np.linspace(t0, t1, m)
 
 
@@ -304,7 +310,7 @@ def draw_wheel_speeds(ax, path, *, legend=True):
         ax.stairs(u2, ts, baseline=None, color=c2, lw=1.6, ls="--", label="u2 (right)")
         for i, seg in enumerate(path.segments):
             if seg.kind == "B" and ts[i + 1] > ts[i]:
-                t = np.linspace(ts[i], ts[i + 1], max(24, int(60 * (ts[i + 1] - ts[i])) + 1))[1:-1]
+                t = np.linspace(ts[i], ts[i + 1], max(24, min(SEGMENT_MAX_SAMPLES, math.ceil(min(60 * (ts[i + 1] - ts[i]), 1e9)) + 1)))[1:-1]
                 w1, w2 = path.wheel_speeds(t)
                 ax.plot(t, w1, color=c1, lw=2.6)
                 ax.plot(t, w2, color=c2, lw=1.6, ls="--")

@@ -148,3 +148,27 @@ def test_the_limit_path_drives_backwards_when_that_turns_less():
     assert gears == {-1.0}
     assert found.gap == pytest.approx(1e-12 * 2 * math.asin(1.6 / 3.0), rel=1e-9)
     assert np.isfinite(found.length)
+
+
+def test_the_cli_exports_and_draws_a_huge_curved_boundary_within_its_caps(tmp_path, capsys):
+    # an ellipse 2e12 across: its boundary piece is ~5e11 long; the wheel-speed samples and the drawn points are capped
+    import json
+
+    from mwr.geometry import Ellipse
+    from mwr.plot import SEGMENT_MAX_SAMPLES, _segment_times
+
+    scene = Scene(mwr.Robot(0.5, 0.6), [Ellipse((0.0, 0.0), (1e12, 5e11), 0.3)], start=(-3e12, 0.0, 0.0),
+                  goal=(3e12, 0.0, 0.0))
+    plan = mwr.plan(scene)
+    _check(scene, plan)
+    f = tmp_path / "ellipse.json"
+    scene.to_json(f)
+    out, fig = tmp_path / "plan.json", tmp_path / "plan.png"
+    assert cli.main(["plan", str(f), "--json", str(out), "--plot", str(fig)]) == 0
+    capsys.readouterr()
+    doc = json.loads(out.read_text())
+    sampled = [w for w in doc["wheel_speeds"] if w["kind"] == "B" and w["law"] == "sampled"]
+    assert sampled and all(len(w["t"]) <= cli.WHEEL_MAX_SAMPLES for w in sampled)
+    assert fig.stat().st_size > 0
+    [arc] = [s for s in plan.path.segments if s.kind == "B"]
+    assert len(_segment_times(0.0, 1.0, arc, plan.path.b)) == SEGMENT_MAX_SAMPLES
