@@ -98,6 +98,42 @@ def _extra_samples(scene, chain: Chain, q0, q1) -> list:
             s, m = g.nearest(np.array([q[:2]]))
             if float(m[0]) <= 4 * b:
                 out.append((j, float(s[0]), (float(q[2]), float(q[2]) + math.pi)))
+                out += [(j, sc, (th, th + math.pi)) for sc, th in _swing_contacts(g, q, b)]
+    return out
+
+
+_SWING_GRID = 64           # pivot angles bracketing the circle's crossings of ∂P_j
+
+
+def _swing_contacts(g, q, b: float) -> list:
+    """Contacts one swing away from the terminal q: where the circle of radius b round either wheel of q crosses ∂P_j.
+
+    A swing (one wheel still) keeps the centre on that circle with the heading tied to
+    the position; a crossing c is a configuration (c, θ_c) of ∂P_j from which q is one
+    swing away — the last contact of an arrival that rotates at a contact and then
+    swings into the terminal. The crossings are bracketed on :data:`_SWING_GRID` angles
+    and refined by brentq (xtol 1e-14); returns (s, θ_c) pairs.
+    """
+    from scipy.optimize import brentq
+
+    x, y, th = (float(v) for v in q)
+    left = np.array([-math.sin(th), math.cos(th)])
+    out = []
+    for side in (1.0, -1.0):                       # pivot on the left (+) or the right (−) wheel
+        w = np.array([x, y]) + side * b * left
+        alpha = np.linspace(0.0, 2.0 * math.pi, _SWING_GRID + 1)
+
+        def on_circle(a):
+            a = np.atleast_1d(np.asarray(a, dtype=float))
+            return np.column_stack([w[0] + b * np.cos(a), w[1] + b * np.sin(a)])
+
+        f = g.signed_distance(on_circle(alpha))
+        for i in np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)[0].tolist():
+            a = brentq(lambda t: float(g.signed_distance(on_circle(t))[0]), alpha[i], alpha[i + 1], xtol=1e-14)
+            c = on_circle(a)[0]
+            n = side * (w - c) / b                 # the left normal (−sin θ, cos θ) of the heading at c
+            s_c, _ = g.nearest(c[None])
+            out.append((float(s_c[0]), math.atan2(-n[0], n[1])))
     return out
 
 
