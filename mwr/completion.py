@@ -12,8 +12,9 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    chain search);
 2. the bounded chain search (:func:`mwr.chain_search.chain_search`) looks for a chain of
    sampled contact configurations cheaper than ``U·(1 + slack)``, with the polished
-   chain's own contacts and the start's and goal's nearest boundary points added to the
-   samples (so that starts and goals right at an obstacle are resolved);
+   chain's own contacts, the start's and goal's nearest boundary points and their swing
+   contacts (:func:`_swing_contacts`) added to the samples (so that starts and goals right
+   at an obstacle are resolved);
 3. the chain it finds (if any) is polished, and so are up to :data:`ALTERNATIVES` further
    sampled chains that reach the goal through other last contacts below 2 % above the
    bound (:data:`EXPLORE`): sampling can leave the optimal chain's sampled neighbours
@@ -112,7 +113,9 @@ def _swing_contacts(g, q, b: float) -> list:
     the position; a crossing c is a configuration (c, θ_c) of ∂P_j from which q is one
     swing away — the last contact of an arrival that rotates at a contact and then
     swings into the terminal. The crossings are bracketed on :data:`_SWING_GRID` angles
-    and refined by brentq (xtol 1e-14); returns (s, θ_c) pairs.
+    and refined by brentq (xtol 1e-14); returns (s, θ_c) pairs. These are search samples,
+    not a claim: two crossings within one bracket (a circle that barely dips into P_j)
+    are missed, which leaves the search's graph smaller, never its answer wrong.
     """
     from scipy.optimize import brentq
 
