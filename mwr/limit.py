@@ -89,12 +89,14 @@ def _side(normal_angle: float, direction) -> int:
     return 1 if u[0] * left[0] + u[1] * left[1] < 0.0 else -1
 
 
-def euclidean_shortest(scene, p0, p1):
+def euclidean_shortest(scene, p0, p1, on_boundary: float = _ON_BOUNDARY):
     """E and the pieces of the Euclidean shortest path from p0 to p1 among the grown obstacles (module docstring).
 
     Returns ``(length, pieces)`` with pieces ``("S", a, b)`` (a straight from point a to
     point b) and ``("B", j, s0, ds)`` (∂P_j from arc length s0, signed ds > 0
-    counter-clockwise), or ``(inf, None)`` when p1 cannot be reached.
+    counter-clockwise), or ``(inf, None)`` when p1 cannot be reached. A terminal within
+    ``on_boundary`` of ∂P_j (either side: the scene's rounding allowance for a touching
+    start or goal) is a node of ∂P_j.
     """
     p0 = (float(p0[0]), float(p0[1]))
     p1 = (float(p1[0]), float(p1[1]))
@@ -109,7 +111,7 @@ def euclidean_shortest(scene, p0, p1):
     for j in range(n):
         # a terminal on ∂P_j has no tangent to P_j (a double root): it is a node of ∂P_j itself, both ways round
         for name, p in (("I", p0), ("G", p1)):
-            if abs(float(scene.grown(j).signed_distance(np.array([p]))[0])) <= _ON_BOUNDARY:
+            if abs(float(scene.grown(j).signed_distance(np.array([p]))[0])) <= on_boundary:
                 for sigma in (1, -1):
                     straights.append(("I", (j, p, sigma), p, p) if name == "I" else ((j, p, sigma), "G", p, p))
         for k in range(j + 1, n):
@@ -223,13 +225,13 @@ def _robot_path(scene, q0, q1, pieces, backwards: bool) -> Path:
     return path
 
 
-def limit_path(scene, q0, q1) -> LimitPath | None:
+def limit_path(scene, q0, q1, on_boundary: float = _ON_BOUNDARY) -> LimitPath | None:
     """The limit's path from q0 to q1 (module docstring), or None when p_G cannot be reached.
 
     Of the two ways to drive the Euclidean path (forwards, backwards) the cheaper is
     returned; ``gap`` is its rotation cost, so cost − J* ≤ gap and J* ≥ ``length``.
     """
-    length, pieces = euclidean_shortest(scene, q0, q1)
+    length, pieces = euclidean_shortest(scene, q0, q1, on_boundary)
     if pieces is None:
         return None
     best = min((_robot_path(scene, q0, q1, pieces, back) for back in (False, True)), key=lambda p: p.cost)

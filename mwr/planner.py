@@ -758,6 +758,9 @@ def _beyond_precision(scene: Scene):
     return None
 
 
+_LIMIT_ON_BOUNDARY = 1e-10     # frame units: a terminal this close to ∂P_j starts on it (the junction tolerance)
+
+
 def _limit_plan(scene: Scene, q0, q1, huge) -> Plan:
     """:func:`plan` for a scene with an obstacle beyond :data:`MAX_SCALE_RATIO` b: the small-b limit (:mod:`mwr.limit`).
 
@@ -771,7 +774,9 @@ def _limit_plan(scene: Scene, q0, q1, huge) -> Plan:
     Raises
     ------
     mwr.errors.ResourceLimitError
-        The limit's gap is above ``GAP_REL``·E for this query.
+        The limit's gap is above ``GAP_REL``·E for this query, or a terminal lies inside a
+        grown obstacle (within the scene's rounding allowance) by more than 1e-10 of the
+        scene's extent.
     """
     from .chain import Chain
     from .errors import ResourceLimitError
@@ -787,7 +792,16 @@ def _limit_plan(scene: Scene, q0, q1, huge) -> Plan:
     unit = float(max(hi - lo)) + 2.0 * r
     norm = Scene(Robot(b / unit, r / unit), [_shape_to_frame(ob, centre, unit, i) for i, ob in enumerate(scene.obstacles)])
     f0, f1 = _to_frame(q0, centre, unit), _to_frame(q1, centre, unit)
-    found = limit_path(norm, f0, f1)
+    # a terminal within the junction tolerance of ∂P_j is on it; one deeper inside (the scene's rounding
+    # allowance CONTACT_TOL·max(r, |x|, |y|) admits up to 1e-6 at 1e6 from the origin) has no exact path round P_j
+    for name, q in (("start", f0), ("goal", f1)):
+        depth = -float(norm.clearance(np.array(q[:2])))
+        if depth > _LIMIT_ON_BOUNDARY:
+            raise ResourceLimitError(
+                f"{name}: it is {depth * unit:.3g} inside a grown obstacle (within the scene's rounding allowance), "
+                f"deeper than the small-b limit's {_LIMIT_ON_BOUNDARY:.0e} of the scene's extent for a start on "
+                f"the boundary (obstacle {j} is beyond mwr.planner.MAX_SCALE_RATIO b)")
+    found = limit_path(norm, f0, f1, on_boundary=_LIMIT_ON_BOUNDARY)
     counts = {"limit": {"obstacle": j, "size_in_b": size / b}}
     if found is None:
         return Plan("infeasible", math.inf, None, nx.Graph(), counts=counts,

@@ -84,6 +84,16 @@ def test_adversarial_plan_is_not_beaten_by_the_ocp(fast_plans, seed):
     _ocp_not_cheaper(sc, p)
 
 
+def test_a_goal_swing_contact_is_found():
+    # scene 90 (near start): the optimum arrives by a swing into contact, a rotation there and a swing to the goal;
+    # before the swing contacts were sampled the plan was 1.5 % above the OCP (5.666172 against 5.581177)
+    sc = adversarial_scene(90)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    assert any(s.kind == "P" for s in p.path.segments)        # the rotation at the contact
+    _ocp_not_cheaper(sc, p)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", SLOW)
 def test_300_adversarial_scenes(seed):

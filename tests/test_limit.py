@@ -172,3 +172,23 @@ def test_the_cli_exports_and_draws_a_huge_curved_boundary_within_its_caps(tmp_pa
     assert fig.stat().st_size > 0
     [arc] = [s for s in plan.path.segments if s.kind == "B"]
     assert len(_segment_times(0.0, 1.0, arc, plan.path.b)) == SEGMENT_MAX_SAMPLES
+
+
+def test_a_start_just_inside_the_allowance_goes_round_the_boundary():
+    # the scene accepts a start up to CONTACT_TOL·max(r, |x|, |y|) inside a grown obstacle: near the origin that is
+    # within the junction tolerance, a node of the boundary, and the path goes round; far from the origin (1e-6
+    # inside at 1e6) the limit cannot start exactly on the boundary and says so
+    from mwr.scene import CONTACT_TOL
+
+    for x, plans in ((0.0, True), (1e6, False)):
+        inside = 1.6 - 0.5 * CONTACT_TOL * max(1.6, x)
+        scene = Scene(mwr.Robot(1e-12, 0.6), [Disc((x, 0.0), 1.0)], start=(x - inside, 0.0, 0.5 * math.pi),
+                      goal=(x + 1.6, 0.0, -0.5 * math.pi))
+        assert scene.clearance(np.array(scene.start[:2])) < 0.0 and scene.is_free(scene.start)
+        if plans:
+            plan = mwr.plan(scene)
+            assert plan.status == "optimal"
+            assert plan.cost - plan.certificate.limit_gap == pytest.approx(math.pi * 1.6, rel=1e-11)
+        else:
+            with pytest.raises(ResourceLimitError, match=r"^start: it is .* inside a grown obstacle"):
+                mwr.plan(scene)
