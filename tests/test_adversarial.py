@@ -30,10 +30,10 @@ from .test_planner_random import check_plan
 FAST = list(range(len(ADVERSARIAL_KINDS)))
 SLOW = list(range(300))
 # Known completeness gaps (issue 12, open): a multi-start OCP is below the plan beyond its discretisation bound
-# (measured 2026-12-22: OCP below by 1.6e-3, 4.5e-2, 8.5e-2, 7.1e-2, 1.8e-3, 9.9e-2; the same plans at 84ac9fa).
+# (measured 2026-12-22 after the swing contacts closed seeds 45, 75, 90 and 225: scene 120 plan 2.255010, OCP 2.183675
+# from every seed; scene 135 plan 2.785009, OCP 2.761127 from the RS and interpolation seeds).
 # Strict: a fix makes them pass and the marks must go.
-MULTI_KNOWN = {45: "OCP 1.6e-3 below", 75: "OCP 4.5e-2 below", 90: "OCP 8.5e-2 below", 120: "OCP 7.1e-2 below",
-               135: "OCP 1.8e-3 below", 225: "OCP 9.9e-2 below"}
+MULTI_KNOWN = {120: "OCP 3.2e-2 below", 135: "OCP 8.6e-3 below"}
 MULTI = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + MULTI_KNOWN[s]))
          if s in MULTI_KNOWN else s for s in range(0, 300, 15)]           # 20 scenes, every layout
 
