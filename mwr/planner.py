@@ -423,7 +423,7 @@ def _fork(graph: nx.Graph) -> nx.Graph:
 
 
 def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
-         resolution: Resolution | None = Resolution(), slack: float = 0.0, max_expansions: int | None = 200,
+         resolution: Resolution | None = Resolution(), slack: float = 0.0, max_expansions: int | None = 1000,
          cache: bool = True, thorough: bool = False) -> Plan:
     """Minimum wheel-rotation path from ``start`` to ``goal`` among the scene's obstacles.
 
@@ -446,8 +446,10 @@ def plan(scene: Scene, start=None, goal=None, *, verify: bool = True,
         The chain search looks for chains cheaper than (1 + slack)·U, U the best cost so
         far (default 0: only strictly cheaper sampled chains).
     max_expansions : int or None
-        Cap on the configurations one chain search expands (default 200; None: no cap).
-        A search stopped by it is reported as not exhaustive in the certificate.
+        Cap on the configurations one chain search expands (default 1000; None: no cap).
+        A search stopped by it is reported as not exhaustive in the certificate. (At 200,
+        adversarial scenes 25 and 36 stopped at the cap just short of chains 0.8 % and 0.4 %
+        cheaper; random 10-obstacle scenes expand under 200 and are unaffected.)
     cache : bool
         Return the memoised plan of an identical earlier call (same scene content, query
         and options; the 64 most recent are kept). Plans are immutable, so this changes

@@ -81,7 +81,7 @@ def test_cluster_and_in_process_tables_agree_with_direct_plans(in_process, tmp_p
         if row.query_set == "own":
             assert start == scene.start and goal == scene.goal
         assert scene.is_free(start) and scene.is_free(goal)
-        plan = mwr.plan(scene, start, goal, resolution=res, slack=0.0, max_expansions=200, cache=False)
+        plan = mwr.plan(scene, start, goal, resolution=res, slack=0.0, max_expansions=1000, cache=False)
         assert row.status == plan.status == "optimal"
         assert abs(row.cost - plan.cost) <= 1e-12 * plan.cost
         assert row.word == plan.word
@@ -147,7 +147,7 @@ def test_invalid_scene_and_infeasible_query_are_rows(tmp_path):
     assert len(t) == 8
     for sid, words in (("overlap", "overlap"), ("file:missing.json", "missing.json")):
         for q in (0, 1):
-            row = t.loc[f"{sid}|res=2x16,slack=0.0,max_expansions=200|q{q}"]
+            row = t.loc[f"{sid}|res=2x16,slack=0.0,max_expansions=1000|q{q}"]
             assert row["status"] == "error" and row["message"].startswith("scene: ") and words in row["message"]
             assert row["error_type"] == "InvalidSceneError" and pd.isna(row["cost"])
     ok = t[t["scene_id"].isin(["shipped:single_disc", "random:seed=0,n_obstacles=1"]) & (t["query"] == 0)]
@@ -155,11 +155,11 @@ def test_invalid_scene_and_infeasible_query_are_rows(tmp_path):
     for c in ("cost", "rs_bound", "word", "n_arc", "families", "cert_final_cost", "time_plan"):
         assert ok[c].notna().all(), c
     assert (ok["message"].isna()).all()
-    bad = t.loc["shipped:single_disc|res=2x16,slack=0.0,max_expansions=200|q1"]
+    bad = t.loc["shipped:single_disc|res=2x16,slack=0.0,max_expansions=1000|q1"]
     plan = mwr.plan(mwr.scenes.load("single_disc"), *map(tuple, inside))
     assert bad["status"] == plan.status == "infeasible" and bad["message"] == plan.reason
     # the random scene has no obstacle at the origin: the same pair is a plan there
-    assert t.loc["random:seed=0,n_obstacles=1|res=2x16,slack=0.0,max_expansions=200|q1", "status"] == "optimal"
+    assert t.loc["random:seed=0,n_obstacles=1|res=2x16,slack=0.0,max_expansions=1000|q1", "status"] == "optimal"
 
 
 def test_task_that_fails_on_a_worker_gives_error_rows(monkeypatch):
@@ -188,10 +188,10 @@ def test_task_that_fails_on_a_worker_gives_error_rows(monkeypatch):
 def test_option_sets_and_spec_errors(tmp_path):
     spec = {"scenes": ["single_disc"], "options": [{"resolution": None}, {"resolution": [1, 8], "max_expansions": 5}]}
     sp = load_spec(spec)
-    assert len(sp.tasks) == 1 and [oid for oid, _ in sp.tasks[0].options] == ["res=off,slack=0.0,max_expansions=200",
+    assert len(sp.tasks) == 1 and [oid for oid, _ in sp.tasks[0].options] == ["res=off,slack=0.0,max_expansions=1000",
                                                 "res=1x8,slack=0.0,max_expansions=5"]
     t = sweep(spec, workers=0, progress=False)
-    assert list(t["resolution_samples"].isna()) == [True, False] and list(t["max_expansions"]) == [200, 5]
+    assert list(t["resolution_samples"].isna()) == [True, False] and list(t["max_expansions"]) == [1000, 5]
     scene = mwr.scenes.load("single_disc")
     direct = mwr.plan(scene, resolution=mwr.Resolution(1, 8), max_expansions=5, cache=False)
     assert abs(t["cost"][1] - direct.cost) <= 1e-12 * direct.cost
@@ -314,3 +314,11 @@ def test_killed_command_resumes_to_the_uninterrupted_table(in_process, tmp_path)
     assert list(part["key"]) == list(in_process["key"][:len(part)])
     assert subprocess.run(argv[:-2], cwd=tmp_path).returncode == 0
     assert_same_rows(read_table(out), in_process)
+
+
+def test_the_spec_default_cap_is_the_planners():
+    import inspect
+
+    from mwr.sweep import spec
+
+    assert spec._PLAN_MAX_EXPANSIONS == inspect.signature(mwr.plan).parameters["max_expansions"].default

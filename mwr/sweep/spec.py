@@ -37,7 +37,7 @@ A spec is a JSON object (a file or a Python dict)::
   ``ompl_planner`` (default ``"InformedRRTstar"``).
 
 Every row has a stable key ``scene id|option set|q<index>`` (e.g.
-``random:seed=0,n_obstacles=2|res=2x16,slack=0.0,max_expansions=200|q3``), by which an
+``random:seed=0,n_obstacles=2|res=2x16,slack=0.0,max_expansions=1000|q3``), by which an
 interrupted sweep is resumed. A spec that breaks these rules raises
 :class:`SweepSpecError` before anything runs; a scene that cannot be built (a missing
 file, overlapping obstacles) is not a spec error: its rows carry the error.
@@ -60,6 +60,7 @@ _TOP = ("name", "description", "scenes", "queries", "options", "check_ocp", "omp
 _RANDOM = ("seed", "n_obstacles", "b", "r", "density", "margin", "kinds")
 _ADVERSARIAL = ("seed", "kind")
 _OPTIONS = ("resolution", "slack", "max_expansions")
+_PLAN_MAX_EXPANSIONS = 1000        # mwr.plan's default (tests/test_sweep.py checks that they agree)
 _OCP = ("N", "phase", "time_factor")
 _OMPL_PLANNERS = ("InformedRRTstar", "BITstar")
 
@@ -300,7 +301,7 @@ def _option_sets(value) -> list[tuple[str, dict]]:
         slack = o.get("slack", 0.0)
         if not isinstance(slack, (int, float)) or isinstance(slack, bool) or not (math.isfinite(slack) and slack >= 0):
             _fail(f"{where}.slack", f"must be a finite number ≥ 0, got {slack!r}")
-        cap = o.get("max_expansions", 200)
+        cap = o.get("max_expansions", _PLAN_MAX_EXPANSIONS)
         if cap is not None and (not isinstance(cap, int) or isinstance(cap, bool) or cap < 0):
             _fail(f"{where}.max_expansions", f"must be an integer ≥ 0 or null, got {cap!r}")
         opts = {"resolution": None if res is None else [int(res[0]), int(res[1])], "slack": float(slack),
