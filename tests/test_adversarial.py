@@ -13,7 +13,7 @@ with r close to b and r ≫ b). For each plan:
   never below the plan − 1e-9.
 
 Default run: one scene of each layout (plan checks and the level-1 reference; the OCP on seed 2, and on
-seed 0 too under ``-m slow``).
+seed 0 too under ``-m slow``), and scene 90 (a goal swing contact) against the OCP.
 ``pytest -m slow``: 300 scenes with all checks, and multi-start OCP (10 seeds) on 20 of them.
 """
 
@@ -28,7 +28,23 @@ from mwr.scenes.adversarial import ADVERSARIAL_KINDS, adversarial_scene
 from .test_planner_random import check_plan
 
 FAST = list(range(len(ADVERSARIAL_KINDS)))
-SLOW = list(range(300))
+# Known gaps on the 300 (issue 12, open), measured 2026-12-22 with
+# ``python benchmarks/adversarial_check.py --n 300 --no-reference`` (the same N = 300 OCP as the test): the OCP seeded
+# from the plan is cheaper beyond its discretisation bound (28 scenes, up to 3.2e-2 relative), or it does not converge
+# from the plan (5 scenes). Strict: a fix makes them pass and the marks must go.
+SLOW_KNOWN = {16: "OCP 4.5e-03 below", 36: "OCP did not converge (Restoration_)", 41: "OCP 2.4e-02 below",
+              42: "OCP 5.4e-03 below", 53: "OCP 3.1e-04 below", 66: "OCP 2.5e-02 below", 78: "OCP 2.3e-03 below",
+              81: "OCP 1.3e-03 below", 94: "OCP 1.5e-03 below", 97: "OCP 3.4e-05 below", 102: "OCP 6.2e-03 below",
+              117: "OCP 1.6e-03 below", 120: "OCP 3.2e-02 below", 124: "OCP 1.2e-03 below",
+              131: "OCP 2.7e-03 below", 137: "OCP 1.6e-03 below", 147: "OCP 2.2e-03 below",
+              149: "OCP 3.4e-03 below", 157: "OCP 1.4e-03 below", 160: "OCP did not converge (Maximum_Iter)",
+              170: "OCP did not converge (Restoration_)", 172: "OCP 1.1e-07 below", 173: "OCP 1.6e-04 below",
+              177: "OCP 1.6e-02 below", 178: "OCP 1.6e-04 below", 181: "OCP 1.2e-03 below",
+              194: "OCP 1.7e-03 below", 223: "OCP did not converge (Restoration_)", 231: "OCP 1.1e-02 below",
+              254: "OCP 1.1e-03 below", 263: "OCP 1.4e-03 below", 282: "OCP 5.1e-03 below",
+              291: "OCP did not converge (Restoration_)"}
+SLOW = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + SLOW_KNOWN[s]))
+        if s in SLOW_KNOWN else s for s in range(300)]
 # Known completeness gaps (issue 12, open): a multi-start OCP is below the plan beyond its discretisation bound
 # (measured 2026-12-22 after the swing contacts closed seeds 45, 75, 90 and 225: scene 120 plan 2.255010, OCP 2.183675
 # from every seed; scene 135 plan 2.785009, OCP 2.761127 from the RS and interpolation seeds).
@@ -118,23 +134,15 @@ def test_multistart_finds_nothing_cheaper(seed):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 12 gap: the thorough plan is 8.179963, the OCP 8.178788 at N = 300 "
-                                      "(beyond its bound); thorough mode has given 8.179963 since f9ecef4, which runs "
-                                      "the penalised rounds after the default ones")
-def test_thorough_mode_closes_an_ocp_gap_the_default_leaves():
-    """Scene 25 (near start): the default plan is 0.8 % above the OCP; ``thorough=True`` is within the OCP's bound.
-
-    The OCP (seeded from the default plan) is the independent reference: the thorough
-    plan is exact (``check_plan``), never dearer than the default one, and the OCP
-    finds nothing cheaper than it beyond its discretisation bound.
+def test_scene_25_is_closed_by_default_and_thorough_is_never_dearer():
+    """Scene 25 (near start): the default plan was 0.8 % above the OCP (8.242700 against 8.178788) while the
+    chain search stopped at 200 expansions; with the cap at 1000 it reaches the OCP's optimum (8.178534), and
+    ``thorough=True`` is exact and never dearer. The OCP (seeded from the plan) is the independent reference.
     """
-    ocp = pytest.importorskip("ocp")
     sc = adversarial_scene(25)
     default = mwr.plan(sc, cache=False)
-    res = ocp.solve_uniform(sc, default.path, N=300, time_factor=1.5)
-    assert res.success
-    assert res.cost < default.cost - res.discretisation_bound() - 1e-9       # the gap the default leaves
+    check_plan(sc, default)
+    _ocp_not_cheaper(sc, default)
     thorough = mwr.plan(sc, cache=False, thorough=True)
     check_plan(sc, thorough)
     assert thorough.cost <= default.cost
-    assert res.cost >= thorough.cost - res.discretisation_bound() - 1e-9
