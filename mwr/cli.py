@@ -333,30 +333,25 @@ def _summary(plan, scene, start, goal) -> list[str]:
         lines.append(f"  t = {_jump_time(plan.path, jp):.6g}: {'joins' if jp.joins else 'leaves'} dP{jp.obstacle} "
                      f"at ({jp.point[0]:.6g}, {jp.point[1]:.6g}), heading {jp.heading:.6g}, "
                      f"tangent error {jp.tangent_error:.2g}{lam}{phi}")
-    fams = []
-    for k, v in sorted(plan.counts.items()):
-        if isinstance(v, (tuple, list)) and len(v) == 2:
-            fams.append(f"{k} {v[1]}/{v[0]}")
-        elif not isinstance(v, dict):      # frame, grid spacings, limit: printed below and in the certificate
-            fams.append(f"{k} {v}")
-    frame = plan.counts.get("frame")
     if plan.certificate is not None and plan.certificate.source == "limit":
         lines.append("graph:    none (small-b limit: the Euclidean shortest path of the centre, see the certificate)")
-        if frame:
-            lines.append(f"frame:    planned at unit {frame['unit']:.6g}, centre ({frame['centre'][0]:.6g}, "
-                         f"{frame['centre'][1]:.6g})")
-        lines.append("timings:  " + ", ".join(f"{k} {v:.3g} s" for k, v in plan.timings.items()))
-        lines.append("certificate:")
-        return lines + ["  " + line for line in plan.certificate.summary().splitlines()]
-    # the graph keeps one edge per vertex pair (the cheapest), so its edges per family (the --plot legend's
-    # counts) can be fewer than the free candidates found; both are printed, labelled
-    in_graph: dict[str, int] = {}
-    for _, _, data in plan.graph.edges(data=True):
-        in_graph[data.get("family", "?")] = in_graph.get(data.get("family", "?"), 0) + 1
-    lines.append(f"graph:    {plan.graph.number_of_nodes()} nodes, {plan.graph.number_of_edges()} edges "
-                 f"(one per vertex pair, the cheapest): "
-                 + ", ".join(f"{k} {v}" for k, v in sorted(in_graph.items())))
-    lines.append(f"edges:    free/candidates per family: {', '.join(fams)}")
+    else:
+        fams = []
+        for k, v in sorted(plan.counts.items()):
+            if isinstance(v, (tuple, list)) and len(v) == 2:
+                fams.append(f"{k} {v[1]}/{v[0]}")
+            elif not isinstance(v, dict):      # frame, grid spacings, limit: printed below and in the certificate
+                fams.append(f"{k} {v}")
+        # the graph keeps one edge per vertex pair (the cheapest), so its edges per family (the --plot legend's
+        # counts) can be fewer than the free candidates found; both are printed, labelled
+        in_graph: dict[str, int] = {}
+        for _, _, data in plan.graph.edges(data=True):
+            in_graph[data.get("family", "?")] = in_graph.get(data.get("family", "?"), 0) + 1
+        lines.append(f"graph:    {plan.graph.number_of_nodes()} nodes, {plan.graph.number_of_edges()} edges "
+                     f"(one per vertex pair, the cheapest): "
+                     + ", ".join(f"{k} {v}" for k, v in sorted(in_graph.items())))
+        lines.append(f"edges:    free/candidates per family: {', '.join(fams)}")
+    frame = plan.counts.get("frame")
     if frame:
         lines.append(f"frame:    planned at unit {frame['unit']:.6g}, centre ({frame['centre'][0]:.6g}, "
                      f"{frame['centre'][1]:.6g}) (the normalised frame: p = centre + unit·p')")

@@ -582,15 +582,19 @@ def _frame(scene: Scene):
     frame = None
     if not (FRAME_B[0] <= b <= FRAME_B[1]) or math.hypot(*centre) > FRAME_OFFSET * b:
         try:
-            norm = Scene(Robot(1.0, scene.robot.r / b), [_shape_to_frame(o, centre, b, i)
-                                                         for i, o in enumerate(scene.obstacles)])
-            frame = (norm, centre, b)
+            frame = (_scene_in_frame(scene, centre, b), centre, b)
         except MwrError:
             frame = None
     if len(_FRAMES) > 32:
         _FRAMES.clear()
     _FRAMES[id(scene)] = (scene, frame)
     return frame
+
+
+def _scene_in_frame(scene: Scene, centre, unit: float) -> Scene:
+    """The scene's robot and obstacles under p ↦ (p − centre)/unit (no query)."""
+    return Scene(Robot(scene.robot.b / unit, scene.robot.r / unit),
+                 [_shape_to_frame(o, centre, unit, i) for i, o in enumerate(scene.obstacles)])
 
 
 def _shape_to_frame(shape, centre, b: float, i: int):
@@ -792,7 +796,7 @@ def _limit_plan(scene: Scene, q0, q1, huge) -> Plan:
     lo, hi = boxes[:, :2].min(axis=0), boxes[:, 2:].max(axis=0)
     centre = (float(0.5 * (lo[0] + hi[0])), float(0.5 * (lo[1] + hi[1])))
     unit = float(max(hi - lo)) + 2.0 * r
-    norm = Scene(Robot(b / unit, r / unit), [_shape_to_frame(ob, centre, unit, i) for i, ob in enumerate(scene.obstacles)])
+    norm = _scene_in_frame(scene, centre, unit)
     f0, f1 = _to_frame(q0, centre, unit), _to_frame(q1, centre, unit)
     # a terminal within the junction tolerance of ∂P_j is on it; one deeper inside (the scene's rounding
     # allowance CONTACT_TOL·max(r, |x|, |y|) admits up to 1e-6 at 1e6 from the origin) has no exact path round P_j

@@ -122,6 +122,11 @@ SEGMENT_MAX_SAMPLES = 20001
 """Cap on the points drawn per segment (a boundary arc 1e6 b long is drawn coarser than every 0.05 b)."""
 
 
+def _capped_count(want: float, floor: int) -> int:
+    """⌈want⌉ + 1 points, at least ``floor``, at most :data:`SEGMENT_MAX_SAMPLES` (``want`` may be huge or inf)."""
+    return max(floor, min(SEGMENT_MAX_SAMPLES, math.ceil(min(want, 1e9)) + 1))
+
+
 def _segment_times(t0: float, t1: float, seg, b: float = 1.0) -> np.ndarray:
     """Sample times of one segment: its ends for a straight, every 2° of turning otherwise
     (and, along a boundary, at least every 0.05·b of arc length), at most
@@ -131,8 +136,7 @@ def _segment_times(t0: float, t1: float, seg, b: float = 1.0) -> np.ndarray:
     want = abs(seg.delta_theta) / math.radians(2.0)
     if seg.kind == "B":
         want = max(want, seg.cost(b) / (0.05 * b))
-    m = max(12, min(SEGMENT_MAX_SAMPLES, math.ceil(min(want, 1e9)) + 1))
-    return np.linspace(t0, t1, m)
+    return np.linspace(t0, t1, _capped_count(want, 12))
 
 
 def _rotation_marker(ax, p, radius: float, ccw: bool, color, z):
@@ -310,7 +314,7 @@ def draw_wheel_speeds(ax, path, *, legend=True):
         ax.stairs(u2, ts, baseline=None, color=c2, lw=1.6, ls="--", label="u2 (right)")
         for i, seg in enumerate(path.segments):
             if seg.kind == "B" and ts[i + 1] > ts[i]:
-                t = np.linspace(ts[i], ts[i + 1], max(24, min(SEGMENT_MAX_SAMPLES, math.ceil(min(60 * (ts[i + 1] - ts[i]), 1e9)) + 1)))[1:-1]
+                t = np.linspace(ts[i], ts[i + 1], _capped_count(60 * (ts[i + 1] - ts[i]), 24))[1:-1]
                 w1, w2 = path.wheel_speeds(t)
                 ax.plot(t, w1, color=c1, lw=2.6)
                 ax.plot(t, w2, color=c2, lw=1.6, ls="--")

@@ -455,14 +455,14 @@ def test_far_from_the_origin_full(k, shift):
 @pytest.mark.parametrize("b, radius", [(1e-12, 1.0), (0.5, 1e12)])
 def test_obstacles_beyond_the_precision_cap_plan_by_the_limit(b, radius, capsys, tmp_path):
     # were MemoryErrors (585 TiB, 731 TiB): now the small-b limit, to the closed form (tests/test_limit.py)
+    from .test_limit import _round_one_disc
+
     scene = mwr.Scene(mwr.Robot(b, 1.2 * b), [Disc((0, 0), radius)], start=(-3 * radius, 0, 0),
                       goal=(3 * radius, 0, 0))
     result = mwr.plan(scene)
     assert result.status == "optimal" and result.certificate.source == "limit"
     _ends_at(result.path, scene.goal)
-    rg, d = radius + 1.2 * b, 3 * radius
-    assert result.cost == pytest.approx(2 * math.sqrt(d * d - rg * rg) + rg * (math.pi - 2 * math.acos(rg / d)),
-                                        rel=1e-9)
+    assert result.cost == pytest.approx(_round_one_disc(radius + 1.2 * b, 3 * radius), rel=1e-9)
     f = tmp_path / "big.json"
     scene.to_json(f)
     assert cli.main(["plan", str(f)]) == 0
