@@ -2,11 +2,14 @@
 
 For seeds ``--first`` … ``--first + --n − 1`` of :func:`mwr.scenes.adversarial.adversarial_scene`:
 the plan (with the families' cost and where the final path came from), the uniform OCP
-seeded from it (N = 300, horizon 1.5× the duration) with its discretisation bound, and the
+seeded from it (N = 300, horizon 1.5× the duration; where IPOPT does not converge there, the
+next grid of :data:`ocp.ladder.LADDER`) with its discretisation bound, and the
 reference planner at levels 1 and 2. A line is flagged ``OCP<`` where the OCP is cheaper than
 the plan by more than its bound, ``REF<`` where a reference is below the plan − 1e-9.
 The same checks as ``pytest -m slow tests/test_adversarial.py``, with the figures printed.
-Run: ``python benchmarks/adversarial_check.py [--n 300] [--first 0] [--no-reference] [--no-ocp] [--thorough]``.
+Run: ``python benchmarks/adversarial_check.py [--n 300] [--first 0] [--seeds 16,41] [--resolution 4,32]
+[--no-reference] [--no-ocp] [--thorough]`` (``--seeds`` overrides ``--first``/``--n``; ``--resolution``
+is the chain search's ``samples_per_b,headings``, default the planner's).
 """
 
 from __future__ import annotations
@@ -25,16 +28,23 @@ def main() -> None:
     ap.add_argument("--no-ocp", action="store_true")
     ap.add_argument("--no-reference", action="store_true")
     ap.add_argument("--thorough", action="store_true", help="plan with mwr.plan(..., thorough=True)")
+    ap.add_argument("--seeds", type=str, default=None, help="comma-separated seeds (instead of --first/--n)")
+    ap.add_argument("--resolution", type=str, default=None, help="samples_per_b,headings of the chain search")
     args = ap.parse_args()
+    seeds = ([int(v) for v in args.seeds.split(",")] if args.seeds else list(range(args.first, args.first + args.n)))
+    options = {"cache": False, "thorough": args.thorough}
+    if args.resolution:
+        spb, hd = (int(v) for v in args.resolution.split(","))
+        options["resolution"] = mwr.chain_search.Resolution(spb, hd)
     if not args.no_ocp:
         import ocp
     flags = {"OCP<": 0, "REF<": 0, "improved": 0, "ocp_failed": 0}
     worst_gap = 0.0
     t_all = time.perf_counter()
-    for seed in range(args.first, args.first + args.n):
+    for seed in seeds:
         sc = adversarial_scene(seed)
         t = time.perf_counter()
-        p = mwr.plan(sc, cache=False, thorough=args.thorough)
+        p = mwr.plan(sc, **options)
         tp = time.perf_counter() - t
         c = p.certificate
         line = (f"{seed:4d} {sc.name:28s} plan {p.cost:.9f} families {c.families_cost:.9f} ({c.source}) "
@@ -43,7 +53,10 @@ def main() -> None:
         if c.improved:
             flags["improved"] += 1
         if not args.no_ocp:
-            res = ocp.solve_uniform(sc, p.path, N=300, time_factor=1.5)
+            solved = ocp.solve_converged(sc, p.path)      # N = 300, T = 1.5·duration unless IPOPT fails there
+            res = solved.result
+            if len(solved.attempts) > 1:
+                line += f" [OCP at N={res.N}, T={res.T:.3g} after {len(solved.attempts) - 1} failed]"
             bound = res.discretisation_bound()
             gap = (p.cost - res.cost) / p.cost
             line += f" | OCP {res.cost:.9f} ({res.status[:12]}) bound {bound:.1e} gap {gap:+.1e}"
@@ -63,7 +76,7 @@ def main() -> None:
                     flags["REF<"] += 1
                     flag.append(f"REF{level}<")
         print(line + ("  " + " ".join(flag) if flag else ""), flush=True)
-    print(f"{args.n} scenes in {time.perf_counter() - t_all:.0f} s: {flags}; largest relative OCP gain over the "
+    print(f"{len(seeds)} scenes in {time.perf_counter() - t_all:.0f} s: {flags}; largest relative OCP gain over the "
           f"plan {worst_gap:.2e}", flush=True)
 
 

@@ -11,6 +11,8 @@
 * :mod:`ocp.costates` — λ(t) = 2μ from the defect multipliers, φ1, φ2, H.
 * :mod:`ocp.pmp` — the conditions of docs/theory.md, "The maximum principle inside the free
   space" and "Jump points and the paper's lemmas", as a report with tolerances.
+* :mod:`ocp.ladder` — the uniform OCP re-solved on a fixed ladder of grids until IPOPT
+  converges (``solve_converged``): a failed solve cannot disagree with the plan.
 * :mod:`ocp.multistart` — many seeds with a progress bar: anything cheaper than the graph?
 * :mod:`ocp.crosscheck` — graph plan vs OCPs in one call.
 * :mod:`ocp.verify` — exact flow of a grid control: is the grid solution a real path?
@@ -25,6 +27,7 @@ from .bound import a_posteriori_bound, a_priori_bound, bound_terms
 from .costates import Costates, costates
 from .crosscheck import CrossCheck, crosscheck
 from .errors import OcpError, OcpInputError, UnsupportedShapeError
+from .ladder import LADDER, Converged, solve_converged
 from .multistart import MultiStartResult, multistart
 from .phase import PhaseOCP, PhaseResult, solve_phase
 from .pmp import PMPReport, pmp_report
@@ -37,4 +40,5 @@ __all__ = ["solve_uniform", "UniformOCP", "OCPResult", "discretisation_bound", "
            "PhaseResult", "Seed", "seed_from_path", "interpolation_seed", "perturbed_seed", "costates", "Costates",
            "pmp_report", "PMPReport", "multistart", "MultiStartResult", "crosscheck", "CrossCheck",
            "casadi_support", "rollout", "Rollout", "a_posteriori_bound", "a_priori_bound", "bound_terms",
-           "UnsupportedShapeError", "OcpInputError", "OcpError"]
+           "UnsupportedShapeError", "OcpInputError", "OcpError",
+           "solve_converged", "Converged", "LADDER"]

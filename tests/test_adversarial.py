@@ -54,10 +54,11 @@ MULTI = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 g
          if s in MULTI_KNOWN else s for s in range(0, 300, 15)]           # 20 scenes, every layout
 
 
-def _ocp_not_cheaper(sc, p, N=300):
+def _ocp_not_cheaper(sc, p):
     ocp = pytest.importorskip("ocp")
-    res = ocp.solve_uniform(sc, p.path, N=N, time_factor=1.5)
-    assert res.success, (sc.name, res.status)
+    solved = ocp.solve_converged(sc, p.path)      # N = 300, T = 1.5·duration first; other grids only if IPOPT fails
+    res = solved.result
+    assert res.success, (sc.name, solved.attempts)
     bound = res.discretisation_bound()
     assert res.cost >= p.cost - bound - 1e-9, (sc.name, p.cost, res.cost, bound)
     return res, bound

@@ -74,3 +74,34 @@ def test_ocp_error_is_an_mwr_error_distinct_from_bad_input():
     assert issubclass(ocp.OcpInputError, mwr.errors.InvalidInputError)
     with pytest.raises(MwrError, match="internal"):
         raise ocp.OcpError("internal: the NLP has no variables")
+
+
+def test_solve_converged_stops_at_the_first_converged_grid(planned):
+    """On a scene where every grid converges the ladder is one solve, the default N = 300, T = 1.5·duration."""
+    sc, p = planned
+    solved = ocp.solve_converged(sc, p.path)
+    assert solved.success and solved.attempts == ((300, 1.5, solved.result.status),)
+    assert solved.result.N == 300 and solved.result.T == pytest.approx(1.5 * p.path.duration)
+    assert solved.result.cost >= p.cost - solved.result.discretisation_bound() - 1e-9
+
+
+def test_solve_converged_goes_down_the_ladder_past_a_failed_solve(planned):
+    """A grid where IPOPT stops (here: one IPOPT iteration allowed) is followed by the next rung, and an unconverged
+    answer says so: every rung tried, ``success`` False, the last attempt's result kept."""
+    sc, p = planned
+    starved = ocp.solve_converged(sc, p.path, ladder=((50, 1.5), (60, 1.25)), ipopt_options={"max_iter": 1})
+    assert not starved.success and [a[:2] for a in starved.attempts] == [(50, 1.5), (60, 1.25)]
+    assert all(a[2] != "Solve_Succeeded" for a in starved.attempts)
+    assert starved.result.N == 60 and not starved.result.success
+
+
+@pytest.mark.slow
+def test_solve_converged_answers_where_the_first_grid_fails():
+    """Adversarial scene 160: IPOPT hits its iteration limit at N = 300, T = 1.5·duration (measured 2026-12-22) and
+    converges on the next rung, within its discretisation bound of the plan."""
+    from mwr.scenes.adversarial import adversarial_scene
+    sc = adversarial_scene(160)
+    p = mwr.plan(sc)
+    solved = ocp.solve_converged(sc, p.path)
+    assert solved.success and len(solved.attempts) >= 2, solved.attempts
+    assert solved.result.cost >= p.cost - solved.result.discretisation_bound() - 1e-9
