@@ -14,7 +14,8 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    sampled contact configurations cheaper than ``U·(1 + slack)``, with the polished
    chain's own contacts, the start's and goal's nearest boundary points and their swing
    contacts (:func:`_swing_contacts`) added to the samples (so that starts and goals right
-   at an obstacle are resolved);
+   at an obstacle are resolved), the rotation sites among them with :data:`CONTACT_HEADINGS`
+   headings;
 3. the chain it finds (if any) is polished, and so are up to :data:`ALTERNATIVES` further
    sampled chains that reach the goal through other last contacts below 2 % above the
    bound (:data:`EXPLORE`): sampling can leave the optimal chain's sampled neighbours
@@ -41,9 +42,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .certificate import Certificate, lemma_checks
-from .chain import Chain
+from .chain import Chain, ContactEvent, piece_costs
 from .chain_search import Resolution, chain_search
 from .errors import MwrError
+from .collision import batch_clearance
 from .path import Path, Segment
 from .polish import polish
 
@@ -77,12 +79,26 @@ class Completion:
             max_residual=res, max_abs_phi=phi)
 
 
-def _extra_samples(scene, chain: Chain, q0, q1) -> list:
-    """Samples to add to the search: the chain's contacts (with their headings) and the terminals' nearest ∂P points."""
+CONTACT_HEADINGS = 64
+"""Evenly spaced headings added at the search's rotation sites: the chain's rotation contacts and the terminals'
+contacts (their nearest ∂P points and swing contacts). A rotation's exit heading is continuous; on the search's own
+grid (16 headings, 22.5° apart) the chain "rotate at the contact, swing, join a boundary arc" can cost more than the
+bound at every sampled exit heading although its polish is below it (adversarial scene 16: 4.381749 → 4.362101 at
+64 headings, the OCP's optimum; likewise 66, 81, 97, 102, 131, 147, 157, 172, 177). At these few samples only, so the
+search's graph grows by 64 configurations per site."""
+
+
+def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0) -> list:
+    """Samples to add to the search: the chain's contacts (with their headings) and the terminals' nearest ∂P points.
+
+    The rotation sites among them (the chain's rotations, the terminals' contacts) also get
+    ``headings`` evenly spaced headings (the refinement rounds: :data:`CONTACT_HEADINGS`).
+    """
     out = []
+    fine = tuple((2 * math.pi * np.arange(headings) / headings).tolist()) if headings else ()
     for ev in chain.events:
         if ev.kind == "rotation":
-            out.append((ev.obstacle, ev.s, (ev.theta_a, ev.theta_b)))
+            out.append((ev.obstacle, ev.s, (ev.theta_a, ev.theta_b) + fine))
         elif ev.kind == "arc":
             out += [(ev.obstacle, ev.s, ()), (ev.obstacle, ev.s + ev.ds, ())]
         else:
@@ -98,8 +114,8 @@ def _extra_samples(scene, chain: Chain, q0, q1) -> list:
             g = scene.grown(j)
             s, m = g.nearest(np.array([q[:2]]))
             if float(m[0]) <= 4 * b:
-                out.append((j, float(s[0]), (float(q[2]), float(q[2]) + math.pi)))
-                out += [(j, sc, (th, th + math.pi)) for sc, th in _swing_contacts(g, q, b)]
+                out.append((j, float(s[0]), (float(q[2]), float(q[2]) + math.pi) + fine))
+                out += [(j, sc, (th, th + math.pi) + fine) for sc, th in _swing_contacts(g, q, b)]
     return out
 
 
@@ -154,6 +170,81 @@ def _drops(chain: Chain) -> list[Chain]:
             w = list(chain.words)
             words = tuple(w[:i] + [-1] + w[i + 2:])
         out.append(replace(chain, events=chain.events[:i] + chain.events[i + 1:], words=words))
+    return out
+
+
+GRAZE = 0.05
+"""A free piece of the best path whose exact clearance to ∂P_j has an interior minimum below GRAZE·b grazes it."""
+TOUCH_SHIFTS = (0.0, 0.25, -0.25, 0.5, -0.5)
+"""Arc-length offsets (in b) of the inserted touch from the graze point, one polish each (:func:`_touch_insertions`)."""
+MAX_GRAZES = 2
+STATIONARY = 1e-6
+"""|∂J/∂x| at or below which the best chain counts as stationary and no touch is inserted."""
+
+
+def _grazes(scene, path: Path, chain: Chain) -> list:
+    """(piece index, obstacle, s, heading class) where a free piece of ``path`` grazes ∂P_j, closest first.
+
+    A graze is an interior minimum of a primitive segment's exact clearance
+    (:func:`mwr.collision.batch_clearance`) to one obstacle that is below GRAZE·b: a
+    constraint the polish jams on (moving the chain would make the piece collide there), so
+    the point where the optimum may carry a touch event. The piece is located by the cost
+    of the path up to the graze against the chain's piece and event costs.
+    """
+    b, r = scene.robot.b, scene.robot.r
+    q = path.junctions
+    marks = np.concatenate([[0.0], np.cumsum([seg.cost(b) for seg in path.segments])])
+    prim = [k for k, seg in enumerate(path.segments) if isinstance(seg, Segment) and seg.kind != "P"]
+    if not prim or not chain.events and not scene.obstacles:
+        return []
+    ends = chain.ends(scene)
+    pc = piece_costs(np.array([a for a, _ in ends], dtype=float), np.array([z for _, z in ends], dtype=float), b,
+                     np.array([chain.word_of(i) for i in range(len(ends))]))
+    spans, c = [], 0.0
+    for i, cost in enumerate(pc):
+        spans.append((c, c + float(cost)))
+        c += float(cost) + (chain.events[i].cost(b) if i < len(chain.events) else 0.0)
+    starts = np.array([q[k] for k in prim], dtype=float)
+    kinds = [path.segments[k].kind for k in prim]
+    amounts = np.array([path.segments[k].amount for k in prim], dtype=float)
+    out = []
+    for j, ob in enumerate(scene.obstacles):
+        res = batch_clearance(starts, kinds, amounts, b, [ob], r, contact=False)
+        for k, m, f in zip(prim, res.min_clearance, res.fraction):
+            if not (m <= GRAZE * b and 1e-9 < f < 1 - 1e-9):
+                continue
+            at = marks[k] + f * (marks[k + 1] - marks[k])
+            # away from the piece's ends: there the clearance is the event's own contact
+            piece = next((i for i, (a, z) in enumerate(spans) if a + 1e-3 * b < at < z - 1e-3 * b), None)
+            if piece is None:
+                continue
+            pose = path.state_at_cost(np.array([at]))[0]
+            g = scene.grown(j)
+            sj = float(g.nearest(np.array([pose[:2]]))[0][0])
+            cls = 1 if abs(math.remainder(float(pose[2]) - float(g.heading(sj)), 2 * math.pi)) < 0.5 * math.pi else -1
+            out.append((float(m), piece, j, sj, cls))
+    return [o[1:] for o in sorted(out)[:MAX_GRAZES]]
+
+
+def _touch_insertions(scene, path: Path, chain: Chain) -> list[Chain]:
+    """The chain with a touch inserted at each graze (:func:`_grazes`), at the offsets TOUCH_SHIFTS·b along ∂P_j.
+
+    On adversarial scene 94 (a pocket) the plan's first piece grazes a wall that the OCP's
+    optimum touches 0.42 b further on; the chain with a touch at the graze polishes to a
+    nearby stationary point (5.847059), with the touch 0.25–0.5 b on to the OCP's (5.838510,
+    the OCP 5.838487 within its bound): the offsets restart the polish in the neighbouring
+    basins of the touch's position.
+    """
+    b = scene.robot.b
+    out = []
+    for piece, j, sj, cls in _grazes(scene, path, chain):
+        words = ()
+        if chain.words:
+            w = list(chain.words)
+            words = tuple(w[:piece] + [-1, -1] + w[piece + 1:])
+        for shift in TOUCH_SHIFTS:
+            ev = ContactEvent("touch", j, sj + shift * b, 0.0, cls)
+            out.append(replace(chain, events=chain.events[:piece] + (ev,) + chain.events[piece:], words=words))
     return out
 
 
@@ -223,7 +314,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         if p is not None and p.cost < _gain(best):
             best, source, best_chain, grad = p, src, ch if ch is not None else Chain.from_path(p, scene), gr
 
-    def run_rounds(penalised: bool) -> None:
+    def run_rounds(penalised: bool, headings: int = 0) -> None:
         nonlocal search, t_restart, t_search, t_polish
         for _ in range(max(1, int(rounds))):
             before = best.cost
@@ -240,8 +331,9 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
             bound = best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost)
             search = chain_search(scene, q0, q1, bound=bound, resolution=resolution,
-                                  extra=_extra_samples(scene, best_chain, q0, q1), max_expansions=max_expansions,
-                                  explore=bound * (1.0 + EXPLORE), alternatives=ALTERNATIVES if penalised else 0)
+                                  extra=_extra_samples(scene, best_chain, q0, q1, headings),
+                                  max_expansions=max_expansions, explore=bound * (1.0 + EXPLORE),
+                                  alternatives=ALTERNATIVES if penalised or headings else 0)
             tc = time.perf_counter()
             t_search += tc - tb
             if search.path is not None:
@@ -254,12 +346,30 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
                 break              # this round found nothing: its search certifies the answer at its resolution
 
     run_rounds(False)
+    # refinement: the rounds again with CONTACT_HEADINGS at the rotation sites, where there are any (after the
+    # plain rounds, whose answer it can only improve: a finer search may polish to a dearer local minimum first)
+    if resolution is not None and scene.obstacles and _extra_samples(scene, best_chain, q0, q1, CONTACT_HEADINGS) != \
+            _extra_samples(scene, best_chain, q0, q1):
+        run_rounds(False, CONTACT_HEADINGS)
+    # constraint activation: a touch where the best path grazes an obstacle, polished from a few positions
+    # (only where the best chain is not stationary: a graze that binds holds the polish off its minimum)
+    td = time.perf_counter()
+    before = best.cost
+    if math.isnan(grad):
+        grad = polish(best_chain, scene).gradient_norm
+    if grad > STATIONARY:
+        for ch in _touch_insertions(scene, best, best_chain):
+            pol = polish(ch, scene, penalised=True)
+            take(pol.path, "touch insertion", pol.chain, pol.gradient_norm)
+    t_polish += time.perf_counter() - td
+    if best.cost < before - 1e-12 * (1.0 + before):
+        run_rounds(False)
     if thorough:
         td = time.perf_counter()
         pol = polish(best_chain, scene, penalised=True)
         take(pol.path, source if source != "families" else "polish", pol.chain, pol.gradient_norm)
         t_polish += time.perf_counter() - td
-        run_rounds(True)
+        run_rounds(True, CONTACT_HEADINGS)
         # structural moves: a contact the polish left in place but that no longer carries the path is dropped
         td = time.perf_counter()
         for ch in _drops(best_chain):

@@ -32,17 +32,15 @@ FAST = list(range(len(ADVERSARIAL_KINDS)))
 # ``python benchmarks/adversarial_check.py --n 300 --no-reference`` (the same N = 300 OCP as the test): the OCP seeded
 # from the plan is cheaper beyond its discretisation bound (28 scenes, up to 3.2e-2 relative), or it does not converge
 # from the plan (5 scenes). Strict: a fix makes them pass and the marks must go.
-SLOW_KNOWN = {16: "OCP 4.5e-03 below", 36: "OCP did not converge (Restoration_)", 41: "OCP 2.4e-02 below",
+SLOW_KNOWN = {16: "OCP 4.5e-03 below", 41: "OCP 2.4e-02 below",
               42: "OCP 5.4e-03 below", 53: "OCP 3.1e-04 below", 66: "OCP 2.5e-02 below", 78: "OCP 2.3e-03 below",
               81: "OCP 1.3e-03 below", 94: "OCP 1.5e-03 below", 97: "OCP 3.4e-05 below", 102: "OCP 6.2e-03 below",
               117: "OCP 1.6e-03 below", 120: "OCP 3.2e-02 below", 124: "OCP 1.2e-03 below",
               131: "OCP 2.7e-03 below", 137: "OCP 1.6e-03 below", 147: "OCP 2.2e-03 below",
-              149: "OCP 3.4e-03 below", 157: "OCP 1.4e-03 below", 160: "OCP did not converge (Maximum_Iter)",
-              170: "OCP did not converge (Restoration_)", 172: "OCP 1.1e-07 below", 173: "OCP 1.6e-04 below",
+              149: "OCP 3.4e-03 below", 157: "OCP 1.4e-03 below", 172: "OCP 1.1e-07 below", 173: "OCP 1.6e-04 below",
               177: "OCP 1.6e-02 below", 178: "OCP 1.6e-04 below", 181: "OCP 1.2e-03 below",
-              194: "OCP 1.7e-03 below", 223: "OCP did not converge (Restoration_)", 231: "OCP 1.1e-02 below",
-              254: "OCP 1.1e-03 below", 263: "OCP 1.4e-03 below", 282: "OCP 5.1e-03 below",
-              291: "OCP did not converge (Restoration_)"}
+              194: "OCP 1.7e-03 below", 231: "OCP 1.1e-02 below",
+              254: "OCP 1.1e-03 below", 263: "OCP 1.4e-03 below", 282: "OCP 5.1e-03 below",}
 SLOW = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + SLOW_KNOWN[s]))
         if s in SLOW_KNOWN else s for s in range(300)]
 # Known completeness gaps (issue 12, open): a multi-start OCP is below the plan beyond its discretisation bound
@@ -108,6 +106,18 @@ def test_a_goal_swing_contact_is_found():
     p = mwr.plan(sc)
     check_plan(sc, p)
     assert any(s.kind == "P" for s in p.path.segments)        # the rotation at the contact
+    _ocp_not_cheaper(sc, p)
+
+
+def test_a_rotation_exit_heading_off_the_grid_is_found():
+    # scene 16 (thin wall): the optimum rotates at the start's contact to a heading between the search's 16 grid
+    # headings, swings back and joins the wall; with only the grid headings there the plan was 0.45 % above the OCP
+    # (4.381749 against 4.362101), with CONTACT_HEADINGS = 64 it is the OCP's optimum
+    sc = adversarial_scene(16)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    kinds = [s.kind for s in p.path.segments]
+    assert "P" in kinds and "B" in kinds and kinds.index("P") < kinds.index("B")
     _ocp_not_cheaper(sc, p)
 
 
