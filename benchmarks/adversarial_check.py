@@ -10,6 +10,9 @@ The same checks as ``pytest -m slow tests/test_adversarial.py``, with the figure
 Run: ``python benchmarks/adversarial_check.py [--n 300] [--first 0] [--seeds 16,41] [--resolution 4,32]
 [--no-reference] [--no-ocp] [--thorough]`` (``--seeds`` overrides ``--first``/``--n``; ``--resolution``
 is the chain search's ``samples_per_b,headings``, default the planner's).
+``--against REPORT`` runs only the references, against the plan costs printed in an earlier
+report of this script (9 decimals, so a reference is flagged below ``plan − 1e-9 − 5e-10``):
+``python benchmarks/adversarial_check.py --against report.txt``.
 """
 
 from __future__ import annotations
@@ -30,7 +33,10 @@ def main() -> None:
     ap.add_argument("--thorough", action="store_true", help="plan with mwr.plan(..., thorough=True)")
     ap.add_argument("--seeds", type=str, default=None, help="comma-separated seeds (instead of --first/--n)")
     ap.add_argument("--resolution", type=str, default=None, help="samples_per_b,headings of the chain search")
+    ap.add_argument("--against", type=str, default=None, help="a report of this script: references only")
     args = ap.parse_args()
+    if args.against:
+        return references_against(args.against)
     seeds = ([int(v) for v in args.seeds.split(",")] if args.seeds else list(range(args.first, args.first + args.n)))
     options = {"cache": False, "thorough": args.thorough}
     if args.resolution:
@@ -78,6 +84,30 @@ def main() -> None:
         print(line + ("  " + " ".join(flag) if flag else ""), flush=True)
     print(f"{len(seeds)} scenes in {time.perf_counter() - t_all:.0f} s: {flags}; largest relative OCP gain over the "
           f"plan {worst_gap:.2e}", flush=True)
+
+
+def references_against(report: str) -> None:
+    """The reference at levels 1 and 2 against each plan cost of ``report`` (lines "seed name plan cost …")."""
+    import re
+    plans = {}
+    for line in open(report):
+        m = re.match(r"\s*(\d+) (adversarial_\S+)\s+plan (\d+\.\d+)", line)
+        if m:
+            plans[int(m.group(1))] = float(m.group(3))
+    below, worst, t_all = 0, -float("inf"), time.perf_counter()
+    for seed, cost in sorted(plans.items()):
+        sc = adversarial_scene(seed)
+        line = f"{seed:4d} {sc.name:28s} plan {cost:.9f}"
+        for level in (1, 2):
+            ref = mwr.plan_reference(sc, resolution=level)
+            line += f" | ref{level} {ref.cost:.9f} ({ref.status})"
+            worst = max(worst, cost - ref.cost)
+            if ref.cost < cost - 1e-9 - 5e-10:
+                below += 1
+                line += f"  REF{level}<"
+        print(line, flush=True)
+    print(f"{len(plans)} scenes in {time.perf_counter() - t_all:.0f} s: a reference below the plan on {below}; "
+          f"largest plan − reference {worst:.2e}", flush=True)
 
 
 if __name__ == "__main__":

@@ -14,18 +14,27 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    sampled contact configurations cheaper than ``U·(1 + slack)``, with the polished
    chain's own contacts, the start's and goal's nearest boundary points and their swing
    contacts (:func:`_swing_contacts`) added to the samples (so that starts and goals right
-   at an obstacle are resolved), the rotation sites among them with :data:`CONTACT_HEADINGS`
-   headings;
-3. the chain it finds (if any) is polished, and so are up to :data:`ALTERNATIVES` further
-   sampled chains that reach the goal through other last contacts below 2 % above the
-   bound (:data:`EXPLORE`): sampling can leave the optimal chain's sampled neighbours
-   above the bound while its polish is below it;
+   at an obstacle are resolved);
+3. the chain it finds (if any) is polished;
 4. steps 1b–3 are repeated from the new best path while a round improves it (at most 3
    rounds by default);
-5. each event of the best chain is dropped in turn and the rest polished (a contact the
-   search or the families put in that the optimum no longer needs).
-
-Steps 3's alternatives and 5, and the penalised polish, run only with ``thorough``.
+5. refinement: where the best chain or the terminals have rotation sites (rotations at a
+   contact, terminals within 4b of an obstacle), steps 1b–4 run again with
+   :data:`CONTACT_HEADINGS` further headings at those sites, and the search also returns up
+   to :data:`ALTERNATIVES` further sampled chains that reach the goal through other last
+   contacts below 2 % above the bound (:data:`EXPLORE`), which are polished too: sampling
+   can leave the optimal chain's sampled neighbours above the bound while its polish is
+   below it. After the plain rounds, not instead of them: a finer search can find a
+   cheaper *sampled* chain whose polish is a dearer local minimum (adversarial scene 32:
+   4.224820 with the fine headings from the start, 4.223533 this way);
+6. constraint activation: where the best chain is not stationary (|∂J/∂x| > :data:`STATIONARY`)
+   and a free piece of its path grazes an obstacle (:func:`_grazes`), a touch is inserted
+   there and the chain polished (penalised) from :data:`TOUCH_SHIFTS` offsets of the touch;
+   if that improves the path, steps 1b–4 run once more from it;
+7. with ``thorough``: the penalised polish of the best chain, steps 1b–4 again with every
+   polish penalised (and the alternatives), and each event of the best chain dropped in turn
+   and the rest polished (a contact the search or the families put in that the optimum no
+   longer needs).
 
 The cheapest free result is returned.
 
@@ -285,16 +294,16 @@ def _restarts(scene, path: Path, q0, q1, families) -> list[Path]:
 
 def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resolution(), slack: float = 0.0,
              families=None, max_expansions: int | None = None, rounds: int = 3, thorough: bool = False) -> Completion:
-    """Stages 1–3 of the module docstring from the families' ``path``.
+    """Steps 1–7 of the module docstring from the families' ``path``.
 
     ``families(qa, qb)`` returns the families' path between two configurations (or None),
     for the restarts of step 1b (skipped without it); ``resolution=None`` skips the search.
     Steps 1b–3 are repeated from the new best path while a round improves it (at most
     ``rounds``): a chain found by the search brings contacts of its own to restart from
-    and to sample at. The last search run is the one the certificate reports. With
-    ``thorough``, the rounds are run a second time from their answer with every polish
-    penalised (:func:`mwr.polish.polish`) and the search's :data:`ALTERNATIVES` polished
-    too, then step 5 runs — so a thorough answer is never dearer than the default one.
+    and to sample at. The last search run is the one the certificate reports (the
+    refinement's, where it ran: the same resolution with more headings at the rotation
+    sites). With ``thorough``, step 7 runs from the default answer — so a thorough answer
+    is never dearer than the default one.
     """
     t0 = time.perf_counter()
     families_cost = path.cost

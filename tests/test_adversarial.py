@@ -29,18 +29,14 @@ from .test_planner_random import check_plan
 
 FAST = list(range(len(ADVERSARIAL_KINDS)))
 # Known gaps on the 300 (issue 12, open), measured 2026-12-22 with
-# ``python benchmarks/adversarial_check.py --n 300 --no-reference`` (the same N = 300 OCP as the test): the OCP seeded
-# from the plan is cheaper beyond its discretisation bound (28 scenes, up to 3.2e-2 relative), or it does not converge
-# from the plan (5 scenes). Strict: a fix makes them pass and the marks must go.
-SLOW_KNOWN = {16: "OCP 4.5e-03 below", 41: "OCP 2.4e-02 below",
-              42: "OCP 5.4e-03 below", 53: "OCP 3.1e-04 below", 66: "OCP 2.5e-02 below", 78: "OCP 2.3e-03 below",
-              81: "OCP 1.3e-03 below", 94: "OCP 1.5e-03 below", 97: "OCP 3.4e-05 below", 102: "OCP 6.2e-03 below",
-              117: "OCP 1.6e-03 below", 120: "OCP 3.2e-02 below", 124: "OCP 1.2e-03 below",
-              131: "OCP 2.7e-03 below", 137: "OCP 1.6e-03 below", 147: "OCP 2.2e-03 below",
-              149: "OCP 3.4e-03 below", 157: "OCP 1.4e-03 below", 172: "OCP 1.1e-07 below", 173: "OCP 1.6e-04 below",
-              177: "OCP 1.6e-02 below", 178: "OCP 1.6e-04 below", 181: "OCP 1.2e-03 below",
-              194: "OCP 1.7e-03 below", 231: "OCP 1.1e-02 below",
-              254: "OCP 1.1e-03 below", 263: "OCP 1.4e-03 below", 282: "OCP 5.1e-03 below",}
+# ``python benchmarks/adversarial_check.py --n 300 --no-reference`` (the same OCP as the test, ocp.solve_converged:
+# N = 300 and on down its ladder where IPOPT fails): the OCP seeded from the plan is cheaper beyond its
+# discretisation bound on 15 scenes (up to 3.2e-2 relative, scene 120). Strict: a fix makes them pass and the marks
+# must go.
+SLOW_KNOWN = {41: "OCP 5.1e-06 below", 42: "OCP 5.4e-03 below", 78: "OCP 2.3e-03 below", 97: "OCP 3.4e-05 below",
+              117: "OCP 1.6e-03 below", 120: "OCP 3.2e-02 below", 147: "OCP 2.2e-03 below", 149: "OCP 8.2e-07 below",
+              172: "OCP 1.1e-07 below", 178: "OCP 4.9e-04 below", 199: "OCP 1.4e-03 below", 263: "OCP 1.3e-03 below",
+              276: "OCP 4.7e-08 below", 279: "OCP 1.3e-03 below", 282: "OCP 2.7e-04 below"}
 SLOW = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + SLOW_KNOWN[s]))
         if s in SLOW_KNOWN else s for s in range(300)]
 # Known completeness gaps (issue 12, open): a multi-start OCP is below the plan beyond its discretisation bound
@@ -118,6 +114,16 @@ def test_a_rotation_exit_heading_off_the_grid_is_found():
     check_plan(sc, p)
     kinds = [s.kind for s in p.path.segments]
     assert "P" in kinds and "B" in kinds and kinds.index("P") < kinds.index("B")
+    _ocp_not_cheaper(sc, p)
+
+
+def test_a_grazed_wall_is_reached_past_the_graze():
+    # scene 94 (pocket): the plan's first piece grazed a wall (clearance 7e-10) that the OCP's optimum touches 0.42 b
+    # further on, and the polish jammed there: 5.847253 against the OCP's 5.838487. The refinement's alternatives and
+    # the touch inserted at the graze, polished from offsets along the wall, reach 5.838510-5.838513.
+    sc = adversarial_scene(94)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
     _ocp_not_cheaper(sc, p)
 
 

@@ -393,3 +393,30 @@ def test_thorough_plans_are_exact_and_never_dearer(shipped_plans, name):
     assert heading_error(thorough.path.junctions[-1][2], sc.goal[2]) <= 1e-9
     assert thorough.cost <= default.cost + 1e-12
     assert thorough.cost == pytest.approx(sum(s.cost(sc.robot.b) for s in thorough.path.segments), rel=1e-12)
+
+
+@pytest.mark.parametrize("gap, expected", [(0.01, True), (0.1, False)])
+def test_a_graze_is_found_where_the_exact_clearance_has_an_interior_minimum(gap, expected):
+    """A straight passing over a disc at clearance gap·b: a graze (GRAZE = 0.05) at the top of the grown disc, with
+    the tangent heading class of the motion there; the touches inserted at it lie at the stated offsets."""
+    from mwr.completion import GRAZE, TOUCH_SHIFTS, _grazes, _touch_insertions
+    b, r = 0.5, 0.6
+    sc = mwr.Scene(mwr.Robot(b, r), (Disc((0.0, 0.0), 1.0),))
+    y = 1.0 + r + gap * b
+    path = Path((-3.0, y, 0.0), (mwr.path.Segment("S", 6.0),), b)
+    chain = Chain.from_path(path, sc)
+    assert chain.events == ()
+    found = _grazes(sc, path, chain)
+    assert bool(found) == expected and (gap < GRAZE) == expected
+    if not expected:
+        return
+    (piece, j, s, cls), = found
+    g = sc.grown(0)
+    assert piece == 0 and j == 0
+    assert np.allclose(g.pose(np.array([s]))[0, :2], (0.0, 1.0 + r), atol=1e-7)
+    tangent = float(g.heading(s)) + (0.0 if cls == 1 else math.pi)
+    assert abs(math.remainder(tangent - 0.0, 2 * math.pi)) < 1e-6          # the motion's heading, +x
+    chains = _touch_insertions(sc, path, chain)
+    assert [c.events[0].s - s for c in chains] == pytest.approx([d * b for d in TOUCH_SHIFTS])
+    assert all(c.kinds == "touch@0" and c.events[0].heading_class == cls for c in chains)
+
