@@ -93,8 +93,8 @@ CONTACT_HEADINGS = 64
 contacts (their nearest ∂P points and swing contacts). A rotation's exit heading is continuous; on the search's own
 grid (16 headings, 22.5° apart) the chain "rotate at the contact, swing, join a boundary arc" can cost more than the
 bound at every sampled exit heading although its polish is below it (adversarial scene 16: 4.381749 → 4.362101 at
-64 headings, the OCP's optimum; likewise 66, 81, 97, 102, 131, 147, 157, 172, 177). At these few samples only, so the
-search's graph grows by 64 configurations per site."""
+64 headings, the OCP's optimum). At these few samples only, so the search's graph grows by 64 configurations per
+site; and in the refinement rounds only (module docstring, step 5)."""
 
 
 def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0) -> list:
