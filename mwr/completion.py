@@ -188,6 +188,10 @@ TOUCH_SHIFTS = (0.0, 0.25, -0.25, 0.5, -0.5)
 """Arc-length offsets (in b) of the inserted touch from the graze point, one polish each (:func:`_touch_insertions`)."""
 MAX_GRAZES = 2
 STATIONARY = 1e-6
+INSERTED_STATIONARY = 1e-3
+"""An inserted touch's polish is kept only where its gradient norm is at most this: a result pulled back to the last
+free point short of a further contact (random_scene(38, 3): |∂J/∂x| = 0.059, a free piece next to the touch no
+extremal) is a path the lemma checks reject, not the stationary chain the insertion is for."""
 """|∂J/∂x| at or below which the best chain counts as stationary and no touch is inserted."""
 
 
@@ -204,7 +208,7 @@ def _grazes(scene, path: Path, chain: Chain) -> list:
     q = path.junctions
     marks = np.concatenate([[0.0], np.cumsum([seg.cost(b) for seg in path.segments])])
     prim = [k for k, seg in enumerate(path.segments) if isinstance(seg, Segment) and seg.kind != "P"]
-    if not prim or not chain.events and not scene.obstacles:
+    if not prim or not scene.obstacles:
         return []
     ends = chain.ends(scene)
     pc = piece_costs(np.array([a for a, _ in ends], dtype=float), np.array([z for _, z in ends], dtype=float), b,
@@ -369,7 +373,8 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     if grad > STATIONARY:
         for ch in _touch_insertions(scene, best, best_chain):
             pol = polish(ch, scene, penalised=True)
-            take(pol.path, "touch insertion", pol.chain, pol.gradient_norm)
+            if pol.gradient_norm <= INSERTED_STATIONARY:
+                take(pol.path, "touch insertion", pol.chain, pol.gradient_norm)
     t_polish += time.perf_counter() - td
     if best.cost < before - 1e-12 * (1.0 + before):
         run_rounds(False)
