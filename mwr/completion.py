@@ -29,8 +29,9 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    4.224820 with the fine headings from the start, 4.223533 this way);
 6. constraint activation: where the best chain is not stationary (|∂J/∂x| > :data:`STATIONARY`)
    and a free piece of its path grazes an obstacle (:func:`_grazes`), a touch is inserted
-   there and the chain polished (penalised) from :data:`TOUCH_SHIFTS` offsets of the touch;
-   if that improves the path, steps 1b–4 run once more from it;
+   there and the chain polished (penalised) from :data:`TOUCH_SHIFTS` offsets of the touch,
+   each result kept only where stationary (:data:`INSERTED_STATIONARY`); if that improves
+   the path, steps 1b–4 run once more from it;
 7. with ``thorough``: the penalised polish of the best chain, steps 1b–4 again with every
    polish penalised (and the alternatives), and each event of the best chain dropped in turn
    and the rest polished (a contact the search or the families put in that the optimum no
