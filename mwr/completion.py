@@ -30,8 +30,9 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
 6. constraint activation: where the best chain is not stationary (|∂J/∂x| > :data:`STATIONARY`)
    and a free piece of its path grazes an obstacle (:func:`_grazes`), a touch is inserted
    there and the chain polished (penalised) from :data:`TOUCH_SHIFTS` offsets of the touch,
-   each result kept only where stationary (:data:`INSERTED_STATIONARY`); if that improves
-   the path, steps 1b–4 run once more from it;
+   each result kept only where it is a chain of extremals (:func:`_extremal_pieces`:
+   stationary, or every free piece satisfying the control law); if that improves the path,
+   steps 1b–4 run once more from it;
 7. with ``thorough``: the penalised polish of the best chain, steps 1b–4 again with every
    polish penalised (and the alternatives), and each event of the best chain dropped in turn
    and the rest polished (a contact the search or the families put in that the optimum no
@@ -189,11 +190,40 @@ TOUCH_SHIFTS = (0.0, 0.25, -0.25, 0.5, -0.5)
 """Arc-length offsets (in b) of the inserted touch from the graze point, one polish each (:func:`_touch_insertions`)."""
 MAX_GRAZES = 2
 STATIONARY = 1e-6
-INSERTED_STATIONARY = 1e-3
-"""An inserted touch's polish is kept only where its gradient norm is at most this: a result pulled back to the last
-free point short of a further contact (random_scene(38, 3): |∂J/∂x| = 0.059, a free piece next to the touch no
-extremal) is a path the lemma checks reject, not the stationary chain the insertion is for."""
 """|∂J/∂x| at or below which the best chain counts as stationary and no touch is inserted."""
+INSERTED_STATIONARY = 1e-3
+"""An inserted touch's polish with |∂J/∂x| at most this is kept; above it only where :func:`_extremal_pieces` holds."""
+EXTREMAL_TOL = (1e-9, 1e-6, 1e-7)
+"""(control-law residual, |φ| − 1, tangent error at touches) within which :func:`_extremal_pieces` accepts a path."""
+
+
+def _extremal_pieces(scene, pol) -> bool:
+    """Whether an inserted touch's polish is a chain of extremals: stationary, or every free piece an extremal.
+
+    The polish of a chain with an inserted touch can stop off stationarity for two reasons.
+    On a kink of J, where a free piece's optimal word is about to change into one that
+    enters the obstacle it leaves (adversarial scene 184: |∂J/∂x| = 3.7e-3 along the
+    touch's s), the constraint binds at an instant and every free piece is still an
+    extremal (residual of the control law (24) 3e-13, |φ| = 1): a path the PMP admits.
+    Pulled back by the penalised descent to the last free point short of a further contact
+    (random_scene(38, 3): |∂J/∂x| = 0.059), a free piece next to the touch is no extremal
+    (residual 5.6e-2): a path cheaper than the best but one no optimum looks like, which
+    the lemma checks reject. The second is refused: the checks are those of the plan's jump
+    points (:func:`mwr.planner.jump_points`, MATH.md §5 and §8) within :data:`EXTREMAL_TOL`.
+    """
+    if pol.gradient_norm <= INSERTED_STATIONARY:
+        return True
+    from .planner import jump_points        # the planner imports this module
+
+    res_tol, phi_tol, tan_tol = EXTREMAL_TOL
+    for jp in jump_points(pol.path, scene):
+        if jp.kind == "touch" and jp.tangent_error > tan_tol:
+            return False
+        ext = jp.free_piece
+        if ext is not None and ext.kind != "trivial" and not (ext.residual <= res_tol and
+                                                              ext.max_abs_phi <= 1.0 + phi_tol):
+            return False
+    return True
 
 
 def _grazes(scene, path: Path, chain: Chain) -> list:
@@ -374,7 +404,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     if grad > STATIONARY:
         for ch in _touch_insertions(scene, best, best_chain):
             pol = polish(ch, scene, penalised=True)
-            if pol.gradient_norm <= INSERTED_STATIONARY:
+            if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
                 take(pol.path, "touch insertion", pol.chain, pol.gradient_norm)
     t_polish += time.perf_counter() - td
     if best.cost < before - 1e-12 * (1.0 + before):
