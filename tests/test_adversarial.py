@@ -28,17 +28,15 @@ from mwr.scenes.adversarial import ADVERSARIAL_KINDS, adversarial_scene
 from .test_planner_random import check_plan
 
 FAST = list(range(len(ADVERSARIAL_KINDS)))
-# Known gaps on the 300 (issue 12, open), measured 2026-12-22 with
-# ``python benchmarks/adversarial_check.py --n 300 --no-reference`` at 215b521 (the same OCP as the test,
-# ocp.solve_converged: N = 300 and on down its ladder where IPOPT fails), then the 13 scenes whose plan came from the
-# touch insertion re-run with ``--seeds`` after the insertion was restricted to stationary results (53, 124, 137, 173,
-# 184, 194, 199 reopened): the OCP seeded from the plan is cheaper beyond its bound on 21 scenes (up to 3.2e-2,
-# scene 120). Strict: a fix makes them pass and the marks must go.
+# Known gaps on the 300 (issue 12, open), measured 2026-12-22 at 14b429d with
+# ``python benchmarks/adversarial_check.py --first 0 --n 150 --no-reference`` and ``--first 150 --n 150`` (the same
+# OCP as the test, ocp.solve_converged: N = 300 and on down its ladder where IPOPT fails): the OCP seeded from the
+# plan is cheaper beyond its bound on 17 scenes (up to 3.2e-2, scene 120). Strict: a fix makes them pass and the
+# marks must go.
 SLOW_KNOWN = {41: "OCP 5.1e-06 below", 42: "OCP 5.4e-03 below", 53: "OCP 3.1e-04 below", 78: "OCP 2.3e-03 below",
-              97: "OCP 3.4e-05 below", 117: "OCP 1.6e-03 below", 120: "OCP 3.2e-02 below", 124: "OCP 1.2e-03 below",
-              137: "OCP 1.6e-03 below", 147: "OCP 2.2e-03 below", 149: "OCP 8.2e-07 below", 172: "OCP 1.1e-07 below",
-              173: "OCP 1.6e-04 below", 178: "OCP 1.4e-03 below", 184: "OCP 1.7e-03 below", 194: "OCP 1.7e-03 below",
-              199: "OCP 1.7e-03 below", 263: "OCP 1.3e-03 below", 276: "OCP 4.7e-08 below", 279: "OCP 1.3e-03 below",
+              97: "OCP 3.4e-05 below", 117: "OCP 1.6e-03 below", 120: "OCP 3.2e-02 below", 137: "OCP 7.3e-04 below",
+              147: "OCP 2.2e-03 below", 149: "OCP 8.2e-07 below", 172: "OCP 1.1e-07 below", 178: "OCP 1.4e-03 below",
+              199: "OCP 1.7e-03 below", 263: "OCP 1.4e-03 below", 276: "OCP 4.7e-08 below", 279: "OCP 1.3e-03 below",
               282: "OCP 2.7e-04 below"}
 SLOW = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + SLOW_KNOWN[s]))
         if s in SLOW_KNOWN else s for s in range(300)]
