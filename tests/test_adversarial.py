@@ -128,6 +128,21 @@ def test_a_grazed_wall_is_reached_past_the_graze():
     _ocp_not_cheaper(sc, p)
 
 
+def test_a_touch_polished_onto_a_kink_is_kept_where_its_pieces_are_extremals():
+    # scene 184 (pocket): the touch inserted at the plan's graze polishes to 5.813467 with |∂J/∂x| = 3.7e-3 (a kink of
+    # J, where a free piece's shortest word is about to enter the obstacle it leaves) and every free piece an
+    # extremal; the families give 5.829364, and with the insertion kept only where stationary the OCP beat the plan
+    # by 1.7e-3 beyond its bound.
+    # The extremal rule keeps it (mwr.completion._extremal_pieces); the OCP seeded from it finds nothing cheaper.
+    sc = adversarial_scene(184)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    c = p.certificate
+    assert c.source == "touch insertion" and c.gradient_norm > 1e-3, c.summary()
+    assert c.max_residual <= 1e-9 and c.max_abs_phi <= 1 + 1e-6, c.summary()
+    _ocp_not_cheaper(sc, p)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", SLOW)
 def test_300_adversarial_scenes(seed):
