@@ -209,7 +209,7 @@ def _extremal_pieces(scene, pol) -> bool:
     (random_scene(38, 3): |∂J/∂x| = 0.059), a free piece next to the touch is no extremal
     (residual 5.6e-2): a path cheaper than the best but one no optimum looks like, which
     the lemma checks reject. The second is refused: the checks are those of the plan's jump
-    points (:func:`mwr.planner.jump_points`, MATH.md §5 and §8) within :data:`EXTREMAL_TOL`.
+    points (:func:`mwr.planner.jump_points`; docs/theory.md §3 and §4) within :data:`EXTREMAL_TOL`.
     Lemma 4 (λ3 = 0 where a tight piece leaves an arc tangentially) is not part of the rule:
     scene 184's kept result has |λ3| = 4.2e-2 at its arc's tangent end although ∂J/∂s there
     is 9e-6 (the binding direction is the touch's s). Why Lemma 4 fails next to a binding
