@@ -90,10 +90,11 @@ def references_against(report: str) -> None:
     """The reference at levels 1 and 2 against each plan cost of ``report`` (lines "seed name plan cost …")."""
     import re
     plans = {}
-    for line in open(report):
-        m = re.match(r"\s*(\d+) (adversarial_\S+)\s+plan (\d+\.\d+)", line)
-        if m:
-            plans[int(m.group(1))] = float(m.group(3))
+    with open(report) as f:
+        for line in f:
+            m = re.match(r"\s*(\d+) (adversarial_\S+)\s+plan (\d+\.\d+)", line)
+            if m:
+                plans[int(m.group(1))] = float(m.group(3))
     below, worst, t_all = 0, -float("inf"), time.perf_counter()
     for seed, cost in sorted(plans.items()):
         sc = adversarial_scene(seed)

@@ -194,7 +194,7 @@ STATIONARY = 1e-6
 INSERTED_STATIONARY = 1e-3
 """An inserted touch's polish with |∂J/∂x| at most this is kept; above it only where :func:`_extremal_pieces` holds."""
 EXTREMAL_TOL = (1e-9, 1e-6, 1e-7)
-"""(control-law residual, |φ| − 1, tangent error at touches) within which :func:`_extremal_pieces` accepts a path."""
+"""(control-law residual, |φ| − 1, tangent error at jump points) within which :func:`_extremal_pieces` accepts a path."""
 
 
 def _extremal_pieces(scene, pol) -> bool:
@@ -220,14 +220,8 @@ def _extremal_pieces(scene, pol) -> bool:
     from .planner import jump_points        # the planner imports this module
 
     res_tol, phi_tol, tan_tol = EXTREMAL_TOL
-    for jp in jump_points(pol.path, scene):
-        if jp.kind == "touch" and jp.tangent_error > tan_tol:
-            return False
-        ext = jp.free_piece
-        if ext is not None and ext.kind != "trivial" and not (ext.residual <= res_tol and
-                                                              ext.max_abs_phi <= 1.0 + phi_tol):
-            return False
-    return True
+    terr, _, res, phi = lemma_checks(jump_points(pol.path, scene))
+    return terr <= tan_tol and res <= res_tol and not phi > 1.0 + phi_tol      # phi is NaN without free pieces
 
 
 def _grazes(scene, path: Path, chain: Chain) -> list:
@@ -241,7 +235,7 @@ def _grazes(scene, path: Path, chain: Chain) -> list:
     """
     b, r = scene.robot.b, scene.robot.r
     q = path.junctions
-    marks = np.concatenate([[0.0], np.cumsum([seg.cost(b) for seg in path.segments])])
+    marks = path._cost_marks()
     prim = [k for k, seg in enumerate(path.segments) if isinstance(seg, Segment) and seg.kind != "P"]
     if not prim or not scene.obstacles:
         return []
@@ -396,8 +390,9 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     run_rounds(False)
     # refinement: the rounds again with CONTACT_HEADINGS at the rotation sites, where there are any (after the
     # plain rounds, whose answer it can only improve: a finer search may polish to a dearer local minimum first)
-    if resolution is not None and scene.obstacles and _extra_samples(scene, best_chain, q0, q1, CONTACT_HEADINGS) != \
-            _extra_samples(scene, best_chain, q0, q1):
+    # (a rotation site is a sample that got the extra headings: only those carry more than their own two)
+    if resolution is not None and scene.obstacles and any(
+            len(h) > 2 for _, _, h in _extra_samples(scene, best_chain, q0, q1, CONTACT_HEADINGS)):
         run_rounds(False, CONTACT_HEADINGS)
     # constraint activation: a touch where the best path grazes an obstacle, polished from a few positions
     # (only where the best chain is not stationary: a graze that binds holds the polish off its minimum)
