@@ -50,6 +50,7 @@ from .reeds_shepp import CANDIDATES, candidate_costs, candidate_paths, free_dist
 __all__ = ["ContactEvent", "Chain", "segments_free", "free_piece_candidates"]
 
 _ON_BOUNDARY = 1e-7          # a junction this close to ∂P_j is a contact (as in the planner's jump points)
+_WORD_TOL = 1e-9            # primitives this short (in b) are ignored when a piece's word is identified
 _TANGENT = 1e-6              # heading this close to a tangent heading (mod π) counts as tangent
 
 
@@ -297,14 +298,16 @@ def _word_index(piece: list, b: float) -> int:
     if p.cost <= d * (1 + 1e-9) + 1e-12 * b:
         return -1
     costs = candidate_costs(np.asarray(q0, dtype=float), np.asarray(q1, dtype=float), b)[0]
-    sig = [(g.kind, g.amount) for g in p.simplified(tol=0.0).segments]
+    # primitives of length ≤ _WORD_TOL·b are dropped on both sides: the families' paths come simplified (a
+    # candidate's vanishing end turn, e.g. the R of "L S R" with R = 1e-10, is gone from the piece)
+    sig = [(g.kind, g.amount) for g in p.simplified(tol=_WORD_TOL * b).segments]
     for k in np.argsort(np.where(np.isnan(costs), np.inf, costs)):
         if not np.isfinite(costs[k]) or costs[k] > p.cost * (1 + 1e-9) + 1e-12 * b:
             break
         cand = candidate_paths(np.asarray(q0, dtype=float), np.asarray(q1, dtype=float), b, np.array([k]))[0]
         if cand is None:
             continue
-        cs = [(g.kind, g.amount) for g in cand.simplified(tol=0.0).segments]
+        cs = [(g.kind, g.amount) for g in cand.simplified(tol=_WORD_TOL * b).segments]
         if len(cs) == len(sig) and all(a == c and abs(x - y) <= 1e-9 * (1 + abs(y)) for (a, x), (c, y) in zip(cs, sig)):
             return int(k)
     return -1

@@ -300,6 +300,33 @@ def test_a_free_piece_keeps_a_non_shortest_word_through_the_chain():
     assert back.word == path.word
 
 
+def test_a_non_shortest_word_is_identified_when_its_candidate_has_a_vanishing_end_turn():
+    """A free piece "L S" that is not shortest is read as a candidate word, at any pose.
+
+    The candidates ending such a piece ("L S R", "L S L") carry a last turn that vanishes only up to
+    round-off (~1e-13 b) at a generic start pose; were it compared unsimplified, the word would be
+    missed, the chain would fall back to the shortest word (which may collide) and the polish would
+    lose the piece.  Each identified word's closed-form cost must be the piece's cost.
+    """
+    from mwr.chain import _word_index
+    from mwr.reeds_shepp import candidate_costs
+
+    b = 0.5841186249934989
+    rng = np.random.default_rng(0)
+    checked = 0
+    for _ in range(200):
+        q0 = tuple(float(v) for v in rng.uniform(-3.0, 3.0, 3))
+        p = Path(q0, (mwr.Segment("L", float(rng.uniform(-2.5, -0.5))), mwr.Segment("S", float(rng.uniform(-2.0, -0.3)))), b)
+        q1 = p.junctions[-1]
+        if p.cost <= float(mwr.free_distance(q0, q1, b)) * (1 + 1e-9):
+            continue
+        k = _word_index([(p.junctions[i], g) for i, g in enumerate(p.segments)], b)
+        assert k >= 0, (q0, p)
+        assert candidate_costs(np.array(q0), np.array(q1), b)[0][k] == pytest.approx(p.cost, rel=1e-9)
+        checked += 1
+    assert checked >= 20
+
+
 def test_a_pinned_rotation_heading_is_the_tangent_and_leaves_the_parameters():
     sc = scenes.load("fig4_equal_angle") if "fig4_equal_angle" in scenes.names() else scenes.load(scenes.names()[0])
     g = sc.grown(0)
