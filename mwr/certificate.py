@@ -43,7 +43,7 @@ class Certificate:
     polished_cost: float              # after polishing the families' chain
     search_cost: float                # the cheapest sampled chain the search found below its bound (inf: none)
     final_cost: float
-    source: str                       # "families", "polish", "restart", "chain search", "touch insertion" or "limit"
+    source: str                       # "families", "polish", "restart", "chain search", "touch insertion", "kink descent" or "limit"
     resolution: object                # mwr.chain_search.Resolution (None: search off)
     bound: float                      # the search looked for chains cheaper than this
     exhaustive: bool

@@ -33,6 +33,15 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    each result kept only where it is a chain of extremals (:func:`_extremal_pieces`:
    stationary, or every free piece satisfying the control law); if that improves the path,
    steps 1b–4 run once more from it;
+6b. kink descent: where the best chain is still not stationary and has at most
+   :data:`SAMPLED_MAX_PARAMS` parameters, its penalised polish with gradient sampling
+   (:func:`mwr.polish.polish` with ``sampled=True``), kept on the same rule as a touch
+   insertion (:func:`_extremal_pieces`). A chain can stop on an oblique kink of J — after
+   a rotation at a contact, the next piece's word about to lose a turn while its shortest
+   word would back into the contact — where every coordinate move climbs a wall of the
+   valley (adversarial scene 97: |∂J/∂x| = 1.5 at 14.663875; the gradient-sampling polish
+   follows the valley to 14.663380, the OCP's 14.663380 from the same combinatorics); if
+   that improves the path, steps 1b–4 run once more from it;
 7. with ``thorough``: the penalised polish of the best chain, steps 1b–4 again with every
    polish penalised (and the alternatives), and each event of the best chain dropped in turn
    and the rest polished (a contact the search or the families put in that the optimum no
@@ -191,6 +200,9 @@ TOUCH_SHIFTS = (0.0, 0.25, -0.25, 0.5, -0.5)
 MAX_GRAZES = 2
 STATIONARY = 1e-6
 """|∂J/∂x| at or below which the best chain counts as stationary and no touch is inserted."""
+SAMPLED_MAX_PARAMS = 16
+"""Chains with more parameters skip the kink descent (step 6b): its cost grows as n² per step (n + 2 points, n
+differences each), and chains that long are boundary-hugging runs of tiny events, not an oblique kink."""
 INSERTED_STATIONARY = 1e-3
 """An inserted touch's polish with |∂J/∂x| at most this is kept; above it only where :func:`_extremal_pieces` holds."""
 EXTREMAL_TOL = (1e-9, 1e-6, 1e-7)
@@ -405,6 +417,11 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             pol = polish(ch, scene, penalised=True)
             if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
                 take(pol.path, "touch insertion", pol.chain, pol.gradient_norm)
+    # kink descent: gradient sampling along an oblique valley of J that the compass search cannot follow
+    if grad > STATIONARY and 0 < len(best_chain.params) <= SAMPLED_MAX_PARAMS:
+        pol = polish(best_chain, scene, penalised=True, sampled=True)
+        if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
+            take(pol.path, "kink descent", pol.chain, pol.gradient_norm)
     t_polish += time.perf_counter() - td
     if best.cost < before - 1e-12 * (1.0 + before):
         run_rounds(False)

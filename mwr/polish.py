@@ -36,7 +36,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import minimize, nnls
 
 from .chain import Chain, piece_costs, segments_free
 from .path import Path
@@ -45,6 +45,8 @@ from .reeds_shepp import candidate_costs, candidate_paths
 __all__ = ["PolishResult", "polish", "batch_cost", "penetration"]
 
 _PENALTY = 1e3          # μ·b of the penalised descent: a depth of 1e-3·b costs as much as b of path
+SAMPLED_ITERATIONS = 100
+"""Steps of gradient sampling in a ``sampled`` polish (:func:`_sampled_descent`)."""
 
 
 @dataclass(frozen=True)
@@ -64,7 +66,8 @@ class PolishResult:
         return float(np.linalg.norm(self.gradient)) if len(self.gradient) else 0.0
 
 
-def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = False) -> PolishResult:
+def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = False,
+           sampled: bool = False) -> PolishResult:
     """Minimise the chain's exact cost over its events' continuous parameters (module docstring).
 
     Parameters
@@ -79,6 +82,12 @@ def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = 
         the penalised descent (:func:`_penalised_descent`: J + μ·exact depth, each free
         piece taking the best of its 4 cheapest words) and the feasible descent again from
         its result; also from a chain whose own words collide. Slower; default False.
+    sampled : bool
+        With ``penalised``: the penalised descent starts with :data:`SAMPLED_ITERATIONS` steps
+        of gradient sampling (:func:`_sampled_descent`) before its compass search — for a
+        chain held on an oblique kink of J (a word's segment vanishing where the constraint
+        binds), along which no coordinate move descends. Slower still (~1 s per 10 steps
+        and 10 parameters); default False.
     """
     b = scene.robot.b
     x0 = chain.params
@@ -113,7 +122,7 @@ def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = 
         # the feasible one again from where it stopped
         jammed = penalised and np.max(np.abs(_gradient(lambda X: batch_cost(chain, scene, X),
                                                        best_chain.params))) > 1e-6
-        worded, x3 = (_penalised_descent(chain, scene, best_chain.params, scale, _PENALTY / b) if jammed
+        worded, x3 = (_penalised_descent(chain, scene, best_chain.params, scale, _PENALTY / b, sampled) if jammed
                       else (chain, best_chain.params))
         if jammed and _free(worded, scene, x3[None])[0]:
             x4, _, more = _feasible_descent(worded, scene, x3, scale * 1e-2)
@@ -123,7 +132,8 @@ def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = 
         # no free start (a free piece's optimal words collide): the unconstrained minimiser, kept only if free
         x, _, evaluations = _minimise(chain, scene, x0, scale)
         consider(x)
-        worded, x3 = _penalised_descent(chain, scene, x0, scale, _PENALTY / b) if penalised else (chain, x0)
+        worded, x3 = (_penalised_descent(chain, scene, x0, scale, _PENALTY / b, sampled) if penalised
+                      else (chain, x0))
         if penalised and _free(worded, scene, x3[None])[0]:
             x4, _, more = _feasible_descent(worded, scene, x3, scale * 1e-2)
             evaluations += more
@@ -270,8 +280,11 @@ def _penalised_pieces(chain: Chain, scene, X, mu: float, words: int = 4, per_seg
     return events + value.reshape(m, K).sum(axis=0), chosen.reshape(m, K).T
 
 
-def _penalised_descent(chain: Chain, scene, x_free: np.ndarray, scale: np.ndarray, mu: float):
+def _penalised_descent(chain: Chain, scene, x_free: np.ndarray, scale: np.ndarray, mu: float,
+                       sampled: bool = False):
     """Compass search on the penalised cost (:func:`_penalised_pieces`), then back to the last free point.
+
+    With ``sampled``, gradient sampling (:func:`_sampled_descent`) on the penalised cost first.
 
     The penalty lets arcs shorten, contacts slide and free pieces change word where the
     feasible compass search jams on a constraint that is active at the optimum (a free
@@ -285,7 +298,8 @@ def _penalised_descent(chain: Chain, scene, x_free: np.ndarray, scale: np.ndarra
 
     v0, w0 = F(x_free[None])
     x, fx = x_free.copy(), float(v0[0])
-    n = len(x)
+    if sampled:
+        x, fx = _sampled_descent(lambda X: F(X)[0], x, fx, scale)
     t, D = 1.0, _directions(chain, scale)
     for _ in range(120):
         if t <= 1e-6:           # the feasible descent that follows refines to 1e-8
@@ -314,6 +328,63 @@ def _penalised_descent(chain: Chain, scene, x_free: np.ndarray, scale: np.ndarra
         if hi - lo < 1e-12:
             break
     return out, x_free + lo * (x - x_free)
+
+
+def _sampled_descent(f, x0: np.ndarray, f0: float, scale: np.ndarray, iterations: int | None = None,
+                     seed: int = 0) -> tuple[np.ndarray, float]:
+    """Gradient sampling (Burke, Lewis & Overton 2005) on the batched objective ``f`` from x0.
+
+    Each step takes forward-difference gradients (step 1e-7 of ``scale``) at x and at n + 1
+    points drawn uniformly from the ball of radius ε (in units of ``scale``) around it, and
+    moves along minus the least-norm element of their convex hull (a small NNLS problem),
+    with an Armijo backtracking line search. Across a kink the sampled gradients lie on
+    both sides and the least-norm element points along it: the descent follows an oblique
+    valley of J on which a compass search stalls (every coordinate move climbs one of its
+    walls). ε starts at 1e-2 and shrinks ten-fold whenever the least-norm gradient vanishes
+    or the line search fails, down to 1e-9. Approximate (a local method; linear
+    convergence); seeded, so reproducible. Returns (x, f(x)).
+    """
+    n = len(x0)
+    rng = np.random.default_rng(seed)
+    h = 1e-7
+    E = np.eye(n) * h * scale
+    x, fx, eps = x0.copy(), float(f0), 1e-2
+    for _ in range(SAMPLED_ITERATIONS if iterations is None else iterations):
+        if eps < 1e-9:
+            break
+        U = rng.normal(size=(n + 1, n))
+        U *= (rng.uniform(size=(n + 1, 1)) ** (1.0 / n)) / np.linalg.norm(U, axis=1)[:, None]
+        P = np.vstack([x, x + eps * U * scale])
+        v = f(np.vstack([P, (P[:, None, :] + E[None]).reshape(-1, n)]))
+        G = (v[len(P):].reshape(len(P), n) - v[:len(P), None]) / h          # gradients in units of scale
+        G = G[np.all(np.isfinite(G), axis=1)]
+        d = -_least_norm(G) if len(G) else np.zeros(n)
+        dd = float(d @ d)
+        if not dd > 1e-20:
+            eps *= 0.1
+            continue
+        t, moved = 1.0, False
+        for _ in range(40):
+            xt = x + t * d * scale
+            ft = float(f(xt[None])[0])
+            if ft < fx - 1e-6 * t * dd:
+                x, fx, moved = xt, ft, True
+                break
+            t *= 0.5
+        if not moved:
+            eps *= 0.1
+    return x, fx
+
+
+def _least_norm(G: np.ndarray) -> np.ndarray:
+    """The least-norm point of the convex hull of the rows of G (NNLS with a heavily weighted Σw = 1 row)."""
+    m = len(G)
+    rho = 1e3 * (1.0 + float(np.max(np.abs(G))))
+    A = np.vstack([G.T, rho * np.ones(m)])
+    y = np.zeros(len(A))
+    y[-1] = rho
+    w, _ = nnls(A, y, maxiter=50 * m)
+    return (w / w.sum()) @ G if w.sum() > 0 else G[0]
 
 
 def _free(chain: Chain, scene, X) -> np.ndarray:

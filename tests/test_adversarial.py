@@ -143,6 +143,20 @@ def test_a_touch_polished_onto_a_kink_is_kept_where_its_pieces_are_extremals():
     _ocp_not_cheaper(sc, p)
 
 
+def test_a_chain_on_an_oblique_kink_follows_the_valley():
+    # scene 97 (near start): after a rotation at the start's contact the next piece's word is about to lose its end
+    # turn while its shortest word would back into the contact; the polish stopped there with |∂J/∂x| = 1.5
+    # (14.663875) although the OCP's optimum has the same events. The kink descent (gradient sampling on the
+    # penalised cost, mwr.completion step 6b) follows the valley; the OCP seeded from the plan finds nothing cheaper.
+    sc = adversarial_scene(97)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    c = p.certificate
+    assert c.source == "kink descent", c.summary()
+    assert c.max_residual <= 1e-9 and c.max_abs_phi <= 1 + 1e-6, c.summary()
+    _ocp_not_cheaper(sc, p)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", SLOW)
 def test_300_adversarial_scenes(seed):
