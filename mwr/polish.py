@@ -334,8 +334,9 @@ def _sampled_descent(f, x0: np.ndarray, f0: float, scale: np.ndarray, iterations
                      seed: int = 0) -> tuple[np.ndarray, float]:
     """Gradient sampling (Burke, Lewis & Overton 2005) on the batched objective ``f`` from x0.
 
-    Each step takes forward-difference gradients (step 1e-7 of ``scale``) at x and at n + 1
-    points drawn uniformly from the ball of radius ε (in units of ``scale``) around it, and
+    Each step takes the gradient at x (central differences, step 1e-7 of ``scale``) and at n + 1
+    points drawn uniformly from the ball of radius ε (in units of ``scale``) around it (forward
+    differences: those points are off every kink almost surely), and
     moves along minus the least-norm element of their convex hull (a small NNLS problem),
     with an Armijo backtracking line search. Across a kink the sampled gradients lie on
     both sides and the least-norm element points along it: the descent follows an oblique
@@ -354,9 +355,13 @@ def _sampled_descent(f, x0: np.ndarray, f0: float, scale: np.ndarray, iterations
             break
         U = rng.normal(size=(n + 1, n))
         U *= (rng.uniform(size=(n + 1, 1)) ** (1.0 / n)) / np.linalg.norm(U, axis=1)[:, None]
-        P = np.vstack([x, x + eps * U * scale])
-        v = f(np.vstack([P, (P[:, None, :] + E[None]).reshape(-1, n)]))
-        G = (v[len(P):].reshape(len(P), n) - v[:len(P), None]) / h          # gradients in units of scale
+        P = x + eps * U * scale
+        v = f(np.vstack([P, (P[:, None, :] + E[None]).reshape(-1, n), x + E, x - E]))
+        m = n + 1
+        G = (v[m:m + m * n].reshape(m, n) - v[:m, None]) / h                # gradients in units of scale
+        # at x itself central differences: x is typically where a descent stopped, on the kink, where a
+        # one-sided difference mixes the two branches into a vector of neither
+        G = np.vstack([(v[-2 * n:-n] - v[-n:]) / (2 * h), G])
         G = G[np.all(np.isfinite(G), axis=1)]
         d = -_least_norm(G) if len(G) else np.zeros(n)
         dd = float(d @ d)

@@ -447,3 +447,29 @@ def test_a_graze_is_found_where_the_exact_clearance_has_an_interior_minimum(gap,
     assert [c.events[0].s - s for c in chains] == pytest.approx([d * b for d in TOUCH_SHIFTS])
     assert all(c.kinds == "touch@0" and c.events[0].heading_class == cls for c in chains)
 
+
+
+def test_least_norm_point_of_a_hull_is_the_closed_form():
+    from mwr.polish import _least_norm
+
+    assert _least_norm(np.array([[1.0, 0.0], [0.0, 1.0]])) == pytest.approx([0.5, 0.5], abs=1e-6)
+    assert _least_norm(np.array([[1.0, 1.0], [1.0, -1.0]])) == pytest.approx([1.0, 0.0], abs=1e-6)
+    assert _least_norm(np.array([[1.0, 0.0], [-1.0, 1.0], [-1.0, -1.0]])) == pytest.approx([0.0, 0.0], abs=1e-6)
+    assert _least_norm(np.array([[3.0, 4.0]])) == pytest.approx([3.0, 4.0], abs=1e-9)
+
+
+def test_gradient_sampling_follows_an_oblique_kink_where_every_coordinate_move_climbs():
+    """f = 10|x − y| + (x + y − 2)²: from (0, 0) every move along ±x, ±y climbs (a wall of the V), the minimum
+    (1, 1) lies down the kink x = y. Gradient sampling reaches it; both properties are checked, not assumed."""
+    from mwr.polish import _sampled_descent
+
+    def f(X):
+        X = np.atleast_2d(X)
+        return 10 * np.abs(X[:, 0] - X[:, 1]) + (X[:, 0] + X[:, 1] - 2) ** 2
+
+    x0 = np.zeros(2)
+    for t in (1e-1, 1e-3, 1e-6):
+        assert np.all(f(np.array([[t, 0], [-t, 0], [0, t], [0, -t]])) > f(x0))
+    x, fx = _sampled_descent(f, x0, float(f(x0)[0]), np.ones(2), iterations=200)
+    assert fx == pytest.approx(float(f(x[None])[0]), abs=0)
+    assert np.allclose(x, [1.0, 1.0], atol=1e-4) and fx < 1e-6
