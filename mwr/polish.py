@@ -20,7 +20,9 @@ result kept only if free. A result is accepted only if the chain's exact path
 (:meth:`~mwr.chain.Chain.path`) passes the exact collision check and is cheaper. With
 ``penalised=True`` a descent on J + μ·(exact depth of each piece's word in the obstacles),
 each piece taking the best of its four cheapest words, follows where the feasible descent
-jams on a constraint active at the optimum (:func:`_penalised_descent`).
+jams on a constraint active at the optimum (:func:`_penalised_descent`); with ``sampled=True``
+as well, that descent starts with gradient sampling (:func:`_sampled_descent`), which follows a
+kink of J that runs obliquely to every coordinate.
 
 Stationarity is the jump condition of the first variation (seed §IV-B; F'(s) = ±1 at
 arc ends and touches, and ∂J/∂s = ∂J/∂θ_a = ∂J/∂θ_b = 0 at a rotation):
@@ -86,8 +88,8 @@ def polish(chain: Chain, scene, *, step: float | None = None, penalised: bool = 
         With ``penalised``: the penalised descent starts with :data:`SAMPLED_ITERATIONS` steps
         of gradient sampling (:func:`_sampled_descent`) before its compass search — for a
         chain held on an oblique kink of J (a word's segment vanishing where the constraint
-        binds), along which no coordinate move descends. Slower still (~1 s per 10 steps
-        and 10 parameters); default False.
+        binds), along which no coordinate move descends. Slower still (the whole polish
+        4.5 s with 5 parameters on adversarial scene 97, 26 s with 10 on scene 41); default False.
     """
     b = scene.robot.b
     x0 = chain.params
