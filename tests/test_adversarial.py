@@ -195,3 +195,17 @@ def test_scene_25_is_closed_by_default_and_thorough_is_never_dearer():
     thorough = mwr.plan(sc, cache=False, thorough=True)
     check_plan(sc, thorough)
     assert thorough.cost <= default.cost
+
+
+@pytest.mark.slow
+def test_scene_120_is_closed_in_thorough_mode():
+    """Scene 120 (near start), the largest default gap (plan 2.252981, the OCP 2.183680: 3.1e-2): the optimum is
+    rotation → touch on one obstacle, the default chain a detour of zero rotations and an arc there. Thorough mode
+    (penalised rounds, dropped events) reaches the OCP's optimum: the OCP seeded from the thorough plan is not
+    cheaper beyond its bound, and the thorough plan is exact and not dearer than the default one (~3 min)."""
+    sc = adversarial_scene(120)
+    default = mwr.plan(sc)
+    thorough = mwr.plan(sc, thorough=True)
+    check_plan(sc, thorough)
+    assert thorough.cost <= default.cost
+    _ocp_not_cheaper(sc, thorough)
