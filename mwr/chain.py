@@ -298,8 +298,8 @@ def _word_index(piece: list, b: float) -> int:
     if p.cost <= d * (1 + 1e-9) + 1e-12 * b:
         return -1
     costs = candidate_costs(np.asarray(q0, dtype=float), np.asarray(q1, dtype=float), b)[0]
-    # primitives of length ≤ _WORD_TOL·b are dropped on both sides: the families' paths come simplified (a
-    # candidate's vanishing end turn, e.g. the R of "L S R" with R = 1e-10, is gone from the piece)
+    # primitives of length ≤ _WORD_TOL·b are dropped on both sides: a candidate matching the piece "L S" may end
+    # in a round-off turn (the R of "L S R" at ~1e-13 b), which an exact comparison would count as a third primitive
     sig = [(g.kind, g.amount) for g in p.simplified(tol=_WORD_TOL * b).segments]
     for k in np.argsort(np.where(np.isnan(costs), np.inf, costs)):
         if not np.isfinite(costs[k]) or costs[k] > p.cost * (1 + 1e-9) + 1e-12 * b:

@@ -201,8 +201,9 @@ MAX_GRAZES = 2
 STATIONARY = 1e-6
 """|∂J/∂x| at or below which the best chain counts as stationary and no touch is inserted."""
 SAMPLED_MAX_PARAMS = 16
-"""Chains with more parameters skip the kink descent (step 6b): its cost grows as n² per step (n + 2 points, n
-differences each), and chains that long are boundary-hugging runs of tiny events, not an oblique kink."""
+"""Chains with more parameters skip the kink descent (step 6b): a step costs (n + 1)² + 2n evaluations of the
+penalised cost (n + 1 sampled points with n differences each, and the centre's 2n), and chains that long are
+boundary-hugging runs of tiny events (adversarial scene 172: about 100), not an oblique kink."""
 INSERTED_STATIONARY = 1e-3
 """An inserted touch's polish with |∂J/∂x| at most this is kept; above it only where :func:`_extremal_pieces` holds."""
 EXTREMAL_TOL = (1e-9, 1e-6, 1e-7)
@@ -368,6 +369,11 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         if p is not None and p.cost < _gain(best):
             best, source, best_chain, grad = p, src, ch if ch is not None else Chain.from_path(p, scene), gr
 
+    def take_extremal(pol, src):
+        """Keep a polish that stopped off stationarity only where it is a chain of extremals (steps 6, 6b)."""
+        if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
+            take(pol.path, src, pol.chain, pol.gradient_norm)
+
     def run_rounds(penalised: bool, headings: int = 0) -> None:
         nonlocal search, t_restart, t_search, t_polish
         for _ in range(max(1, int(rounds))):
@@ -414,14 +420,10 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         grad = polish(best_chain, scene).gradient_norm
     if grad > STATIONARY:
         for ch in _touch_insertions(scene, best, best_chain):
-            pol = polish(ch, scene, penalised=True)
-            if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
-                take(pol.path, "touch insertion", pol.chain, pol.gradient_norm)
+            take_extremal(polish(ch, scene, penalised=True), "touch insertion")
     # kink descent: gradient sampling along an oblique valley of J that the compass search cannot follow
     if grad > STATIONARY and 0 < len(best_chain.params) <= SAMPLED_MAX_PARAMS:
-        pol = polish(best_chain, scene, penalised=True, sampled=True)
-        if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
-            take(pol.path, "kink descent", pol.chain, pol.gradient_norm)
+        take_extremal(polish(best_chain, scene, penalised=True, sampled=True), "kink descent")
     t_polish += time.perf_counter() - td
     if best.cost < before - 1e-12 * (1.0 + before):
         run_rounds(False)

@@ -384,7 +384,8 @@ def _sampled_descent(f, x0: np.ndarray, f0: float, scale: np.ndarray, iterations
 
 
 def _least_norm(G: np.ndarray) -> np.ndarray:
-    """The least-norm point of the convex hull of the rows of G (NNLS with a heavily weighted Σw = 1 row)."""
+    """The least-norm point of the convex hull of the rows of G, approximately: NNLS on ‖Gᵀw‖² + ρ²(Σw − 1)² with
+    ρ = 1e3·(1 + max|G|), then w/Σw (exact as ρ → ∞; a descent direction needs no more)."""
     m = len(G)
     rho = 1e3 * (1.0 + float(np.max(np.abs(G))))
     A = np.vstack([G.T, rho * np.ones(m)])

@@ -130,19 +130,25 @@ def test_a_grazed_wall_is_reached_past_the_graze():
     _ocp_not_cheaper(sc, p)
 
 
+def _kept_off_stationarity_as_extremals(seed, source):
+    """The plan of ``seed`` comes from ``source``, off stationarity (|∂J/∂x| > 1e-3), every free piece an extremal
+    (control law (24) within 1e-9, |φ| ≤ 1 + 1e-6), exact, and the OCP seeded from it is not cheaper."""
+    sc = adversarial_scene(seed)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    c = p.certificate
+    assert c.source == source and c.gradient_norm > 1e-3, c.summary()
+    assert c.max_residual <= 1e-9 and c.max_abs_phi <= 1 + 1e-6, c.summary()
+    _ocp_not_cheaper(sc, p)
+
+
 def test_a_touch_polished_onto_a_kink_is_kept_where_its_pieces_are_extremals():
     # scene 184 (pocket): the touch inserted at the plan's graze polishes to 5.813467 with |∂J/∂x| = 3.7e-3 (a kink of
     # J, where a free piece's shortest word is about to enter the obstacle it leaves) and every free piece an
     # extremal; the families give 5.829364, and with the insertion kept only where stationary the OCP beat the plan
     # by 1.7e-3 beyond its bound.
     # The extremal rule keeps it (mwr.completion._extremal_pieces); the OCP seeded from it finds nothing cheaper.
-    sc = adversarial_scene(184)
-    p = mwr.plan(sc)
-    check_plan(sc, p)
-    c = p.certificate
-    assert c.source == "touch insertion" and c.gradient_norm > 1e-3, c.summary()
-    assert c.max_residual <= 1e-9 and c.max_abs_phi <= 1 + 1e-6, c.summary()
-    _ocp_not_cheaper(sc, p)
+    _kept_off_stationarity_as_extremals(184, "touch insertion")
 
 
 def test_a_chain_on_an_oblique_kink_follows_the_valley():
@@ -150,13 +156,7 @@ def test_a_chain_on_an_oblique_kink_follows_the_valley():
     # turn while its shortest word would back into the contact; the polish stopped there with |∂J/∂x| = 1.5
     # (14.663875) although the OCP's optimum has the same events. The kink descent (gradient sampling on the
     # penalised cost, mwr.completion step 6b) follows the valley; the OCP seeded from the plan finds nothing cheaper.
-    sc = adversarial_scene(97)
-    p = mwr.plan(sc)
-    check_plan(sc, p)
-    c = p.certificate
-    assert c.source == "kink descent", c.summary()
-    assert c.max_residual <= 1e-9 and c.max_abs_phi <= 1 + 1e-6, c.summary()
-    _ocp_not_cheaper(sc, p)
+    _kept_off_stationarity_as_extremals(97, "kink descent")
 
 
 @pytest.mark.slow
