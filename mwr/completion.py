@@ -26,7 +26,13 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    can leave the optimal chain's sampled neighbours above the bound while its polish is
    below it. After the plain rounds, not instead of them: a finer search can find a
    cheaper *sampled* chain whose polish is a dearer local minimum (adversarial scene 32:
-   4.224820 with the fine headings from the start, 4.223533 this way);
+   4.224820 with the fine headings from the start, 4.223533 this way). The refinement's
+   samples also include the contacts of every chain polished so far that came within
+   :data:`EXPLORE` of the best (with their own headings): the optimum's neighbours can be
+   the contacts of a local minimum that a restart has since undercut (adversarial scene
+   102). Every sampled chain is polished as found and, where it has near-coincident
+   events (an arc to one sample, a hop of 1e-4 b, a touch at the next), once more with
+   them merged (:func:`_coalesced`);
 6. constraint activation: where the best chain is not stationary (|∂J/∂x| > :data:`STATIONARY`)
    and a free piece of its path grazes an obstacle (:func:`_grazes`), a touch is inserted
    there and the chain polished (penalised) from :data:`TOUCH_SHIFTS` offsets of the touch,
@@ -108,7 +114,7 @@ bound at every sampled exit heading although its polish is below it (adversarial
 site; and in the refinement rounds only (module docstring, step 5)."""
 
 
-def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0) -> list:
+def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0, others=()) -> list:
     """Samples to add to the search: the chain's contacts (with their headings) and the terminals' nearest ∂P points.
 
     The rotation sites among them (the chain's rotations, the terminals' contacts) also get
@@ -116,9 +122,9 @@ def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0) -> list:
     """
     out = []
     fine = tuple((2 * math.pi * np.arange(headings) / headings).tolist()) if headings else ()
-    for ev in chain.events:
+    for ev, f in [(e, fine) for e in chain.events] + [(e, ()) for ch in others for e in ch.events]:
         if ev.kind == "rotation":
-            out.append((ev.obstacle, ev.s, (ev.theta_a, ev.theta_b) + fine))
+            out.append((ev.obstacle, ev.s, (ev.theta_a, ev.theta_b) + f))
         elif ev.kind == "arc":
             out += [(ev.obstacle, ev.s, ()), (ev.obstacle, ev.s + ev.ds, ())]
         else:
@@ -191,6 +197,64 @@ def _drops(chain: Chain) -> list[Chain]:
             words = tuple(w[:i] + [-1] + w[i + 2:])
         out.append(replace(chain, events=chain.events[:i] + chain.events[i + 1:], words=words))
     return out
+
+
+COALESCE = 1e-2
+"""Neighbouring events on one obstacle joined by a free piece cheaper than COALESCE·b are merged (:func:`_coalesced`)."""
+
+
+def _is_point(ev: ContactEvent, b: float) -> bool:
+    """A touch, an arc of zero length or a rotation cheaper than COALESCE·b: an event that (nearly) only fixes a point."""
+    if ev.kind == "rotation":
+        return ev.cost(b) < COALESCE * b
+    return ev.kind == "touch" or ev.ds == 0.0
+
+
+def _coalesced(scene, chain: Chain) -> Chain | None:
+    """The chain with near-coincident neighbouring events merged, or ``None`` where there are none.
+
+    The chain search's samples include the contacts of earlier chains (:func:`_extra_samples`),
+    a hair's breadth from its grid samples, so a sampled chain can run along an arc to one
+    sample, hop by a free piece of length ~1e-4 b to the next and touch there, or rotate
+    by zero just before an arc. Each such pair is one contact of the optimum; polished as
+    two, the free piece between them sits on a kink of J (its word degenerates as it
+    vanishes) and the polish stops there. Merged, a pair becomes one event that arrives where
+    the first arrives and departs where the second departs: an arc absorbs a neighbouring
+    point event (touch, zero arc, zero rotation) and a neighbouring arc of its tangent class;
+    of two point events the first is kept. This only changes where a polish starts — its
+    result is checked like any other.
+    """
+    b = scene.robot.b
+    pairs = chain.ends(scene)
+    gaps = piece_costs(np.array([p for p, _ in pairs], dtype=float), np.array([q for _, q in pairs], dtype=float), b,
+                       np.full(len(pairs), -1))
+    out: list = []
+    for i, ev in enumerate(chain.events):
+        a = out[-1] if out else None
+        if a is not None and a.kind == ev.kind == "rotation" and a.obstacle == ev.obstacle and abs(
+                math.remainder(ev.s - a.s, scene.grown(ev.obstacle).length)) <= 1e-9 * b:
+            # two rotations at one point, joined by a free piece that only turns: one rotation
+            turn = math.remainder(ev.theta_a - a.theta_b, 2 * math.pi)
+            out[-1] = replace(a, theta_b=a.theta_b + turn + (ev.theta_b - ev.theta_a), pin_b=ev.pin_b)
+            continue
+        if a is None or a.obstacle != ev.obstacle or not gaps[i] < COALESCE * b:
+            out.append(ev)
+            continue
+        # the merged event arrives where ``a`` arrives and departs where ``ev`` departs (on the arcs' own tangent class)
+        gap = math.remainder(ev.s - (a.s + a.ds), scene.grown(ev.obstacle).length)
+        same = ev.kind == "rotation" or a.kind == "rotation" or ev.heading_class == a.heading_class
+        if _is_point(ev, b) and (a.kind != "arc" or same):
+            if a.kind == "arc":
+                out[-1] = replace(a, ds=a.ds + gap + ev.ds)
+        elif _is_point(a, b) and ev.kind == "arc" and same:
+            out[-1] = replace(ev, s=a.s, ds=ev.ds + gap)
+        elif a.kind == ev.kind == "arc" and same:
+            out[-1] = replace(a, ds=a.ds + gap + ev.ds)
+        else:
+            out.append(ev)
+    if len(out) == len(chain.events):
+        return None
+    return replace(chain, events=tuple(out), words=())
 
 
 GRAZE = 0.05
@@ -363,9 +427,13 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     search = None
     t_restart = t_search = t_polish = 0.0
 
+    pool: list = []
+
     def take(p, src, ch, gr):
         """Keep ``p`` if it is cheaper than the best by more than the gain threshold."""
         nonlocal best, source, best_chain, grad
+        if p is not None and ch is not None:
+            pool.append((p.cost, ch))
         if p is not None and p.cost < _gain(best):
             best, source, best_chain, grad = p, src, ch if ch is not None else Chain.from_path(p, scene), gr
 
@@ -391,7 +459,8 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             # strictly cheaper sampled chains only: the best chain itself is among the samples (its contacts are added)
             bound = best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost)
             search = chain_search(scene, q0, q1, bound=bound, resolution=resolution,
-                                  extra=_extra_samples(scene, best_chain, q0, q1, headings),
+                                  extra=_extra_samples(scene, best_chain, q0, q1, headings, others=[
+                                      ch for c, ch in pool if headings and c < best.cost * (1.0 + EXPLORE)]),
                                   max_expansions=max_expansions, explore=bound * (1.0 + EXPLORE),
                                   alternatives=ALTERNATIVES if penalised or headings else 0)
             tc = time.perf_counter()
@@ -399,8 +468,10 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             if search.path is not None:
                 take(search.path, "chain search", search.chain, math.nan)
             for ch in ((search.chain,) if search.chain is not None else ()) + tuple(search.alternatives):
-                pol = polish(ch, scene, penalised=penalised)
-                take(pol.path, "chain search", pol.chain, pol.gradient_norm)
+                for start in (ch, _coalesced(scene, ch)):
+                    if start is not None:
+                        pol = polish(start, scene, penalised=penalised)
+                        take(pol.path, "chain search", pol.chain, pol.gradient_norm)
             t_polish += time.perf_counter() - tc
             if not best.cost < before - 1e-12 * (1.0 + before):
                 break              # this round found nothing: its search certifies the answer at its resolution

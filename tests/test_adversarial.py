@@ -28,16 +28,15 @@ from mwr.scenes.adversarial import ADVERSARIAL_KINDS, adversarial_scene
 from .test_planner_random import check_plan
 
 FAST = list(range(len(ADVERSARIAL_KINDS)))
-# Known gaps on the 300 (issue 12, open), measured 2026-12-22 after the kink descent (completion step 6b) with
+# Known gaps on the 300 (issue 12, open), measured 2026-12-22 after the refinement's samples at the contacts of
+# earlier local minima and the merging of near-coincident events (mwr.completion._coalesced) with
 # ``python benchmarks/adversarial_check.py --first 0 --n 150 --no-reference`` and ``--first 150 --n 150`` (the same
 # OCP as the test, ocp.solve_converged: N = 300 and on down its ladder where IPOPT fails): the OCP seeded from the
-# plan is cheaper beyond its bound on 15 scenes (up to 3.1e-2, scene 120). The kink descent closed 97, 149 and 276;
-# 102 is new: the word fix in mwr.chain lets a restart polish to 6.940356 early, and the refinement's search,
-# bounded by it, no longer reaches the sampled chain (6.945870) whose polish is 6.935812. Strict: a fix makes them
-# pass and the marks must go.
+# plan is cheaper beyond its bound on 14 scenes (up to 3.1e-2, scene 120). That change closed 102 (a regression of
+# the word fix in mwr.chain) and narrowed 178 (1.4e-3 -> 1.6e-4). Strict: a fix makes them pass and the marks must go.
 SLOW_KNOWN = {41: "OCP 5.0e-06 below", 42: "OCP 5.4e-03 below", 53: "OCP 3.1e-04 below", 78: "OCP 2.3e-03 below",
-              102: "OCP 6.5e-04 below", 117: "OCP 1.6e-03 below", 120: "OCP 3.1e-02 below", 137: "OCP 7.3e-04 below",
-              147: "OCP 2.2e-03 below", 172: "OCP 6.2e-08 below", 178: "OCP 1.4e-03 below", 199: "OCP 1.7e-03 below",
+              117: "OCP 1.6e-03 below", 120: "OCP 3.1e-02 below", 137: "OCP 7.3e-04 below",
+              147: "OCP 2.2e-03 below", 172: "OCP 6.2e-08 below", 178: "OCP 1.6e-04 below", 199: "OCP 1.7e-03 below",
               263: "OCP 1.4e-03 below", 279: "OCP 1.3e-03 below", 282: "OCP 2.7e-04 below"}
 SLOW = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + SLOW_KNOWN[s]))
         if s in SLOW_KNOWN else s for s in range(300)]
@@ -157,6 +156,20 @@ def test_a_chain_on_an_oblique_kink_follows_the_valley():
     # (14.663875) although the OCP's optimum has the same events. The kink descent (gradient sampling on the
     # penalised cost, mwr.completion step 6b) follows the valley; the OCP seeded from the plan finds nothing cheaper.
     _kept_off_stationarity_as_extremals(97, "kink descent")
+
+
+def test_the_contacts_of_an_undercut_local_minimum_are_searched():
+    # scene 102 (cluster): a restart polishes to 6.940348 in the first round; the refinement, bounded by it and
+    # sampling at that chain's contacts only, found sampled chains whose polish stayed above it (near-coincident
+    # events: an arc, a hop of 1e-4 b, a touch). With the contacts of the earlier local minima (6.979200) among the
+    # samples and those pairs merged (mwr.completion._coalesced) the refinement's chain polishes to 6.935812 (the
+    # OCP seeded from the old plan was 6.5e-4 below it, beyond its bound): the answer is the search's, and the OCP
+    # seeded from it finds nothing cheaper.
+    sc = adversarial_scene(102)
+    p = mwr.plan(sc)
+    check_plan(sc, p)
+    assert p.certificate.source == "chain search", p.certificate.summary()
+    _ocp_not_cheaper(sc, p)
 
 
 @pytest.mark.slow

@@ -473,3 +473,41 @@ def test_gradient_sampling_follows_an_oblique_kink_where_every_coordinate_move_c
     x, fx = _sampled_descent(f, x0, float(f(x0)[0]), np.ones(2), iterations=200)
     assert fx == pytest.approx(float(f(x[None])[0]), abs=0)
     assert np.allclose(x, [1.0, 1.0], atol=1e-4) and fx < 1e-6
+
+
+def test_coalescing_merges_near_coincident_events_and_keeps_the_chain_ends():
+    """An arc and a touch 1e-4·b past its end become one arc to the touch; two rotations at one point become one
+    rotation through both headings; the merged chain arrives and departs where the original does (its other free
+    pieces unchanged) and costs the same to within the dropped hop. Events apart, or on opposite tangent classes,
+    are left alone (None)."""
+    from mwr.completion import COALESCE, _coalesced
+
+    b, r = 0.5, 0.6
+    sc = mwr.Scene(mwr.Robot(b, r), (Disc((0.0, 0.0), 1.0),))
+    q0, q1 = (-4.0, -3.0, 0.3), (4.0, 3.5, -0.2)
+    hop = 1e-4 * b
+    arc, touch = ContactEvent("arc", 0, 1.0, 1.0, 1), ContactEvent("touch", 0, 2.0 + hop, 0.0, 1)
+    chain = Chain(q0, q1, (arc, touch))
+    merged = _coalesced(sc, chain)
+    assert merged is not None and merged.kinds == "arc@0"
+    assert merged.events[0].s == 1.0 and merged.events[0].ds == pytest.approx(1.0 + hop, abs=1e-15)
+    ends, new = chain.ends(sc), merged.ends(sc)
+    assert np.allclose(new[0], ends[0], atol=1e-12) and np.allclose(new[-1], ends[-1], atol=1e-12)
+    assert merged.cost(sc) == pytest.approx(chain.cost(sc), abs=2 * hop)
+    assert abs(merged.cost(sc) - chain.cost(sc)) < COALESCE * b
+
+    rot_a = ContactEvent("rotation", 0, 1.0, theta_a=0.3, theta_b=0.3)
+    rot_b = ContactEvent("rotation", 0, 1.0, theta_a=1.0 + 2 * math.pi, theta_b=1.2 + 2 * math.pi)
+    chain = Chain(q0, q1, (rot_a, rot_b))
+    merged = _coalesced(sc, chain)
+    assert merged is not None and merged.kinds == "rotation@0"
+    ev = merged.events[0]
+    assert ev.theta_a == 0.3 and ev.theta_b == pytest.approx(1.2, abs=1e-12)
+    ends, new = chain.ends(sc), merged.ends(sc)
+    assert np.allclose(new[0], ends[0], atol=1e-12) and np.allclose(new[-1][1], ends[-1][1], atol=1e-12)
+    assert heading_error(new[-1][0][2], ends[-1][0][2]) <= 1e-12
+
+    far = ContactEvent("touch", 0, 2.0 + 0.5 * b, 0.0, 1)
+    other_class = ContactEvent("touch", 0, 2.0 + hop, 0.0, -1)
+    assert _coalesced(sc, Chain(q0, q1, (arc, far))) is None
+    assert _coalesced(sc, Chain(q0, q1, (arc, other_class))) is None
