@@ -26,13 +26,7 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    can leave the optimal chain's sampled neighbours above the bound while its polish is
    below it. After the plain rounds, not instead of them: a finer search can find a
    cheaper *sampled* chain whose polish is a dearer local minimum (adversarial scene 32:
-   4.224820 with the fine headings from the start, 4.223533 this way). The refinement's
-   samples also include the contacts of every chain polished so far that came within
-   :data:`EXPLORE` of the best (with their own headings): the optimum's neighbours can be
-   the contacts of a local minimum that a restart has since undercut (adversarial scene
-   102). Every sampled chain is polished as found and, where it has near-coincident
-   events (an arc to one sample, a hop of 1e-4 b, a touch at the next), once more with
-   them merged (:func:`_coalesced`);
+   4.224820 with the fine headings from the start, 4.223533 this way);
 6. constraint activation: where the best chain is not stationary (|∂J/∂x| > :data:`STATIONARY`)
    and a free piece of its path grazes an obstacle (:func:`_grazes`), a touch is inserted
    there and the chain polished (penalised) from :data:`TOUCH_SHIFTS` offsets of the touch,
@@ -48,6 +42,16 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    valley (adversarial scene 97: |∂J/∂x| = 1.5 at 14.663875; the gradient-sampling polish
    follows the valley to 14.663380, the OCP's 14.663380 from the same combinatorics); if
    that improves the path, steps 1b–4 run once more from it;
+6c. earlier local minima: where the best chain is still not stationary, the refinement
+   (step 5) once more, its samples also at the contacts of every chain polished so far
+   that came within :data:`EXPLORE` of the best (with their own headings), and every
+   sampled chain it finds polished also with its near-coincident events merged
+   (:func:`_coalesced`: an arc to one sample, a hop of 1e-4 b, a touch at the next). The
+   optimum's sampled neighbours can be the contacts of a local minimum that a restart has
+   since undercut (adversarial scene 102: 6.940348 → 6.935812). Last, so that it can only
+   improve the answer: with those samples from the start, scene 178's search finds a
+   cheaper sampled chain whose polish is a dearer minimum (8.143111 against 8.126507;
+   8.122523 this way);
 7. with ``thorough``: the penalised polish of the best chain, steps 1b–4 again with every
    polish penalised (and the alternatives), and each event of the best chain dropped in turn
    and the rest polished (a contact the search or the families put in that the optimum no
@@ -442,7 +446,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
             take(pol.path, src, pol.chain, pol.gradient_norm)
 
-    def run_rounds(penalised: bool, headings: int = 0) -> None:
+    def run_rounds(penalised: bool, headings: int = 0, undercut: bool = False) -> None:
         nonlocal search, t_restart, t_search, t_polish
         for _ in range(max(1, int(rounds))):
             before = best.cost
@@ -460,7 +464,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             bound = best.cost * (1.0 + slack) - 1e-9 * (1.0 + best.cost)
             search = chain_search(scene, q0, q1, bound=bound, resolution=resolution,
                                   extra=_extra_samples(scene, best_chain, q0, q1, headings, others=[
-                                      ch for c, ch in pool if headings and c < best.cost * (1.0 + EXPLORE)]),
+                                      ch for c, ch in pool if undercut and c < best.cost * (1.0 + EXPLORE)]),
                                   max_expansions=max_expansions, explore=bound * (1.0 + EXPLORE),
                                   alternatives=ALTERNATIVES if penalised or headings else 0)
             tc = time.perf_counter()
@@ -468,7 +472,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             if search.path is not None:
                 take(search.path, "chain search", search.chain, math.nan)
             for ch in ((search.chain,) if search.chain is not None else ()) + tuple(search.alternatives):
-                for start in (ch, _coalesced(scene, ch)):
+                for start in (ch, _coalesced(scene, ch) if undercut else None):
                     if start is not None:
                         pol = polish(start, scene, penalised=penalised)
                         take(pol.path, "chain search", pol.chain, pol.gradient_norm)
@@ -498,6 +502,14 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     t_polish += time.perf_counter() - td
     if best.cost < before - 1e-12 * (1.0 + before):
         run_rounds(False)
+    # earlier local minima: where the answer is still not stationary, the refinement once more with the contacts of
+    # every chain polished so far within EXPLORE of it among the samples, and merged near-coincident events
+    # (after everything above, so that it can only improve the answer: more samples can also polish to a dearer
+    # minimum first, adversarial scene 178)
+    if math.isnan(grad):
+        grad = polish(best_chain, scene).gradient_norm
+    if grad > STATIONARY and resolution is not None and scene.obstacles and len(pool) > 1:
+        run_rounds(False, CONTACT_HEADINGS, undercut=True)
     if thorough:
         td = time.perf_counter()
         pol = polish(best_chain, scene, penalised=True)
