@@ -33,10 +33,11 @@ FAST = list(range(len(ADVERSARIAL_KINDS)))
 # ``python benchmarks/adversarial_check.py --first 0 --n 150 --no-reference`` and ``--first 150 --n 150`` (the same
 # OCP as the test, ocp.solve_converged: N = 300 and on down its ladder where IPOPT fails): the OCP seeded from the
 # plan is cheaper beyond its bound on 14 scenes (up to 3.1e-2, scene 120). That change closed 102 (a regression of
-# the word fix in mwr.chain) and narrowed 178 (1.4e-3 -> 1.6e-4). Strict: a fix makes them pass and the marks must go.
+# the word fix in mwr.chain); scene 178 (plan 8.122523 with the change as the last pass, completion step 6c) was
+# re-measured alone (--seeds 178). Strict: a fix makes them pass and the marks must go.
 SLOW_KNOWN = {41: "OCP 5.0e-06 below", 42: "OCP 5.4e-03 below", 53: "OCP 3.1e-04 below", 78: "OCP 2.3e-03 below",
               117: "OCP 1.6e-03 below", 120: "OCP 3.1e-02 below", 137: "OCP 7.3e-04 below",
-              147: "OCP 2.2e-03 below", 172: "OCP 6.2e-08 below", 178: "OCP 1.6e-04 below", 199: "OCP 1.7e-03 below",
+              147: "OCP 2.2e-03 below", 172: "OCP 6.2e-08 below", 178: "OCP 8.8e-04 below", 199: "OCP 1.7e-03 below",
               263: "OCP 1.4e-03 below", 279: "OCP 1.3e-03 below", 282: "OCP 2.7e-04 below"}
 SLOW = [pytest.param(s, marks=pytest.mark.xfail(strict=True, reason="issue 12 gap: " + SLOW_KNOWN[s]))
         if s in SLOW_KNOWN else s for s in range(300)]
@@ -146,8 +147,10 @@ def test_a_touch_polished_onto_a_kink_is_kept_where_its_pieces_are_extremals():
     # J, where a free piece's shortest word is about to enter the obstacle it leaves) and every free piece an
     # extremal; the families give 5.829364, and with the insertion kept only where stationary the OCP beat the plan
     # by 1.7e-3 beyond its bound.
-    # The extremal rule keeps it (mwr.completion._extremal_pieces); the OCP seeded from it finds nothing cheaper.
-    _kept_off_stationarity_as_extremals(184, "touch insertion")
+    # The extremal rule keeps it (mwr.completion._extremal_pieces); the last refinement pass (completion step 6c, the
+    # contacts of earlier local minima) then polishes on from that answer to 5.813448, still on the kink
+    # (|∂J/∂x| = 2.7e-3) with every piece an extremal; the OCP seeded from it finds nothing cheaper.
+    _kept_off_stationarity_as_extremals(184, "chain search")
 
 
 def test_a_chain_on_an_oblique_kink_follows_the_valley():
