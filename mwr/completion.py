@@ -123,6 +123,8 @@ def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0, others=()) ->
 
     The rotation sites among them (the chain's rotations, the terminals' contacts) also get
     ``headings`` evenly spaced headings (the refinement rounds: :data:`CONTACT_HEADINGS`).
+    The contacts of the ``others`` chains (earlier local minima, step 6c) are added with
+    their own headings only.
     """
     out = []
     fine = tuple((2 * math.pi * np.arange(headings) / headings).tolist()) if headings else ()
