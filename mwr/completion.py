@@ -44,7 +44,8 @@ After the edge families (:mod:`mwr.planner`) have produced a path of cost U:
    that improves the path, steps 1b–4 run once more from it;
 6c. earlier local minima: where the best chain is still not stationary, the refinement
    (step 5) once more, its samples also at the contacts of every chain polished so far
-   that came within :data:`EXPLORE` of the best (with their own headings), and every
+   that came within :data:`EXPLORE` of the best (with their own headings, merged where
+   within COALESCE·b of each other: :func:`_merged_samples`), and every
    sampled chain it finds polished also with its near-coincident events merged
    (:func:`_coalesced`: an arc to one sample, a hop of 1e-4 b, a touch at the next). The
    optimum's sampled neighbours can be the contacts of a local minimum that a restart has
@@ -118,23 +119,52 @@ bound at every sampled exit heading although its polish is below it (adversarial
 site; and in the refinement rounds only (module docstring, step 5)."""
 
 
+def _event_samples(ev: ContactEvent, fine: tuple = ()) -> list:
+    """The search samples (obstacle, s, headings) at a contact event: a rotation's point with both its headings
+    (and ``fine``), an arc's two ends, a touch's point."""
+    if ev.kind == "rotation":
+        return [(ev.obstacle, ev.s, (ev.theta_a, ev.theta_b) + fine)]
+    if ev.kind == "arc":
+        return [(ev.obstacle, ev.s, ()), (ev.obstacle, ev.s + ev.ds, ())]
+    return [(ev.obstacle, ev.s, ())]
+
+
+def _merged_samples(scene, samples: list, anchors: list) -> list:
+    """The ``samples`` (obstacle, s, headings) not within COALESCE·b of an ``anchor`` or of each other.
+
+    Where one is that close, its headings (those not within 1e-3 rad of one already there)
+    join the nearer sample instead. The contacts of the chains polished so far (step 6c)
+    are many polishes of the same few minima, a polishing tolerance apart (adversarial
+    scene 102: 350 of them at 16 distinct points to 0.01 b); two samples that close are
+    one contact to the search, and only give it near-coincident events to chain
+    (:func:`_coalesced`).
+    """
+    b = scene.robot.b
+    kept = [[j, float(s), list(h)] for j, s, h in anchors]
+    n_anchor = len(kept)
+    for j, s, heads in samples:
+        length = scene.grown(j).length
+        near = [k for k in kept if k[0] == j and abs(math.remainder(s - k[1], length)) < COALESCE * b]
+        if not near:
+            kept.append([j, float(s), list(heads)])
+            continue
+        k = min(near, key=lambda k: abs(math.remainder(s - k[1], length)))
+        k[2] += [h for h in heads if all(abs(math.remainder(h - g, 2 * math.pi)) > 1e-3 for g in k[2])]
+    return [(j, s, tuple(h)) for j, s, h in kept[n_anchor:]] + [
+        (j, s, tuple(h)) for (j, s, h), (_, _, h0) in zip(kept[:n_anchor], anchors) if len(h) > len(h0)]
+
+
 def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0, others=()) -> list:
     """Samples to add to the search: the chain's contacts (with their headings) and the terminals' nearest ∂P points.
 
     The rotation sites among them (the chain's rotations, the terminals' contacts) also get
     ``headings`` evenly spaced headings (the refinement rounds: :data:`CONTACT_HEADINGS`).
     The contacts of the ``others`` chains (earlier local minima, step 6c) are added with
-    their own headings only.
+    their own headings only, merged where they are within COALESCE·b of each other or of
+    the samples above (:func:`_merged_samples`).
     """
-    out = []
     fine = tuple((2 * math.pi * np.arange(headings) / headings).tolist()) if headings else ()
-    for ev, f in [(e, fine) for e in chain.events] + [(e, ()) for ch in others for e in ch.events]:
-        if ev.kind == "rotation":
-            out.append((ev.obstacle, ev.s, (ev.theta_a, ev.theta_b) + f))
-        elif ev.kind == "arc":
-            out += [(ev.obstacle, ev.s, ()), (ev.obstacle, ev.s + ev.ds, ())]
-        else:
-            out.append((ev.obstacle, ev.s, ()))
+    out = [x for e in chain.events for x in _event_samples(e, fine)]
     b = scene.robot.b
     r = scene.robot.r
     boxes = np.array([ob.bounding_box() for ob in scene.obstacles], dtype=float).reshape(-1, 4)
@@ -148,6 +178,8 @@ def _extra_samples(scene, chain: Chain, q0, q1, headings: int = 0, others=()) ->
             if float(m[0]) <= 4 * b:
                 out.append((j, float(s[0]), (float(q[2]), float(q[2]) + math.pi) + fine))
                 out += [(j, sc, (th, th + math.pi) + fine) for sc, th in _swing_contacts(g, q, b)]
+    if others:
+        out += _merged_samples(scene, [x for ch in others for e in ch.events for x in _event_samples(e)], out)
     return out
 
 
@@ -448,6 +480,13 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
         if pol.path is not None and pol.path.cost < _gain(best) and _extremal_pieces(scene, pol):
             take(pol.path, src, pol.chain, pol.gradient_norm)
 
+    def best_gradient() -> float:
+        """|∂J/∂x| at the best chain (polished once where the best path was taken unpolished)."""
+        nonlocal grad
+        if math.isnan(grad):
+            grad = polish(best_chain, scene).gradient_norm
+        return grad
+
     def run_rounds(penalised: bool, headings: int = 0, undercut: bool = False) -> None:
         nonlocal search, t_restart, t_search, t_polish
         for _ in range(max(1, int(rounds))):
@@ -493,9 +532,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     # (only where the best chain is not stationary: a graze that binds holds the polish off its minimum)
     td = time.perf_counter()
     before = best.cost
-    if math.isnan(grad):
-        grad = polish(best_chain, scene).gradient_norm
-    if grad > STATIONARY:
+    if best_gradient() > STATIONARY:
         for ch in _touch_insertions(scene, best, best_chain):
             take_extremal(polish(ch, scene, penalised=True), "touch insertion")
     # kink descent: gradient sampling along an oblique valley of J that the compass search cannot follow
@@ -508,9 +545,7 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
     # every chain polished so far within EXPLORE of it among the samples, and merged near-coincident events
     # (after everything above, so that it can only improve the answer: more samples can also polish to a dearer
     # minimum first, adversarial scene 178)
-    if math.isnan(grad):
-        grad = polish(best_chain, scene).gradient_norm
-    if grad > STATIONARY and resolution is not None and scene.obstacles and len(pool) > 1:
+    if best_gradient() > STATIONARY and resolution is not None and scene.obstacles and len(pool) > 1:
         run_rounds(False, CONTACT_HEADINGS, undercut=True)
     if thorough:
         td = time.perf_counter()
@@ -524,7 +559,6 @@ def complete(scene, path: Path, q0, q1, *, resolution: Resolution | None = Resol
             pol = polish(ch, scene, penalised=True)
             take(pol.path, "polish", pol.chain, pol.gradient_norm)
         t_polish += time.perf_counter() - td
-    if math.isnan(grad):
-        grad = polish(best_chain, scene).gradient_norm
+    best_gradient()
     timings = {"polish": (t1 - t0) + t_polish, "restarts": t_restart, "chain_search": t_search}
     return Completion(best, source, families_cost, polished, search, best_chain, grad, resolution, timings)

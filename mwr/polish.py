@@ -420,9 +420,12 @@ def _feasible_descent(chain: Chain, scene, x0: np.ndarray, scale: np.ndarray, to
         count += len(X)
         order = [k for k in np.argsort(v)[:top] if fx - v[k] > 1e-12]
         moved = False
-        if order:
-            ok = _free(chain, scene, X[order])
-            for k, f in zip(order, ok):
+        # the cheapest improving move first (it is usually free), the others in one batch only where it is not
+        if order and _free(chain, scene, X[order[0]][None])[0]:
+            x, fx, moved = X[order[0]], float(v[order[0]]), True
+        elif len(order) > 1:
+            ok = _free(chain, scene, X[order[1:]])
+            for k, f in zip(order[1:], ok):
                 if f:
                     x, fx, moved = X[k], float(v[k]), True
                     break

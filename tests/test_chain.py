@@ -511,3 +511,44 @@ def test_coalescing_merges_near_coincident_events_and_keeps_the_chain_ends():
     other_class = ContactEvent("touch", 0, 2.0 + hop, 0.0, -1)
     assert _coalesced(sc, Chain(q0, q1, (arc, far))) is None
     assert _coalesced(sc, Chain(q0, q1, (arc, other_class))) is None
+
+
+def test_earlier_minima_samples_merge_within_the_coalescing_distance():
+    """The contacts of earlier chains (step 6c) that lie within COALESCE·b of a sample already there, or of each
+    other, become one sample: a point a hair from the chain's own contact adds only its new headings to it, two
+    near-equal points (also across the boundary's seam) count once, a point farther away stays a sample of its
+    own; nothing is lost (every point is within COALESCE·b of a returned sample, every heading within 1e-3 rad of
+    a returned heading there)."""
+    from mwr.completion import COALESCE, _extra_samples, _merged_samples
+
+    b, r = 0.5, 0.6
+    sc = mwr.Scene(mwr.Robot(b, r), (Disc((0.0, 0.0), 1.0), Disc((5.0, 0.0), 1.0)))
+    length = sc.grown(0).length
+    anchors = [(0, 1.0, (0.3, 0.5))]
+    tiny = 1e-4 * b
+    samples = [(0, 1.0 + tiny, (0.3 + 1e-5, 2.0)), (0, 1.0 + 2 * COALESCE * b, (1.0, 1.1)),
+               (0, 1.0 + 2 * COALESCE * b + tiny, (1.0 + 2 * math.pi, 1.5)), (0, length - tiny, ()),
+               (0, tiny, (0.7,)), (1, 1.0, ())]
+    out = _merged_samples(sc, samples, anchors)
+    points = sorted((j, round(s, 9)) for j, s, _ in out)
+    assert points == sorted([(0, round(1.0 + 2 * COALESCE * b, 9)), (0, round(length - tiny, 9)), (1, 1.0),
+                             (0, 1.0)])
+    heads = {(j, round(s, 9)): h for j, s, h in out}
+    assert heads[(0, 1.0)] == (0.3, 0.5, 2.0)                      # the anchor, with its one new heading
+    assert heads[(0, round(1.0 + 2 * COALESCE * b, 9))] == (1.0, 1.1, 1.5)
+    assert heads[(0, round(length - tiny, 9))] == (0.7,)
+    for j, s, hs in samples:
+        near = [(s2, h2) for j2, s2, h2 in out + anchors
+                if j2 == j and abs(math.remainder(s - s2, length if j == 0 else sc.grown(1).length)) < COALESCE * b]
+        assert near, (j, s)
+        for h in hs:
+            assert any(abs(math.remainder(h - g, 2 * math.pi)) <= 1e-3 for _, h2 in near for g in h2), (j, s, h)
+
+    # in _extra_samples: the others' contacts merge into the chain's own (an arc's ends, a rotation's point)
+    q0, q1 = (-4.0, -3.0, 0.3), (9.0, 3.5, -0.2)
+    chain = Chain(q0, q1, (ContactEvent("arc", 0, 1.0, 1.0, 1),))
+    near = Chain(q0, q1, (ContactEvent("rotation", 0, 2.0 + tiny, theta_a=0.1, theta_b=0.4),))
+    own = _extra_samples(sc, chain, q0, q1)
+    both = _extra_samples(sc, chain, q0, q1, others=[near, near, chain])
+    assert len(both) == len(own) + 1 and both[:len(own)] == own
+    assert both[-1][0] == 0 and both[-1][1] == 2.0 and set(both[-1][2]) == {0.1, 0.4}
