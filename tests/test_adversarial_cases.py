@@ -3,11 +3,13 @@
 Each scene once planned above the OCP's optimum beyond its discretisation bound; the test plans
 it, checks the plan exactly (``check_plan``) and asserts the mechanism that closed it (a rotation
 at a contact, the answer's source, the extremal rule) and that the OCP seeded from the plan finds
-nothing cheaper. In a file of their own so that they run beside the layouts of
+nothing cheaper. Scene 102 (about 2 minutes) runs under ``pytest -m slow``. In a file of their own so that they run beside the layouts of
 ``test_adversarial.py`` (the suite distributes by file).
 """
 
 from __future__ import annotations
+
+import pytest
 
 import mwr
 from mwr.scenes.adversarial import adversarial_scene
@@ -79,6 +81,9 @@ def test_a_chain_on_an_oblique_kink_follows_the_valley():
     _kept_off_stationarity_as_extremals(97, "kink descent")
 
 
+# The longest of these (about 2 minutes: the plan alone takes 100 s on one core), so under ``pytest -m slow``; by
+# default its two parts are checked on their own in tests/test_chain.py (-k "coalescing or merge_within").
+@pytest.mark.slow
 def test_the_contacts_of_an_undercut_local_minimum_are_searched():
     # scene 102 (cluster): a restart polishes to 6.940348 in the first round; the refinement, bounded by it and
     # sampling at that chain's contacts only, found sampled chains whose polish stayed above it (near-coincident
