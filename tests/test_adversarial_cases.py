@@ -3,8 +3,8 @@
 Each scene once planned above the OCP's optimum beyond its discretisation bound; the test plans
 it, checks the plan exactly (``check_plan``) and asserts the mechanism that closed it (a rotation
 at a contact, the answer's source, the extremal rule) and that the OCP seeded from the plan finds
-nothing cheaper. Scene 102 (about 2 minutes) runs under ``pytest -m slow``. In a file of their own so that they run beside the layouts of
-``test_adversarial.py`` (the suite distributes by file).
+nothing cheaper. Scene 102 (about 2 minutes) runs under ``pytest -m slow``. In a file of their
+own so that they run beside the layouts of ``test_adversarial.py`` (the suite distributes by file).
 """
 
 from __future__ import annotations
